@@ -1,0 +1,123 @@
+"""The configuration schema: every run is described by one validated pydantic record.
+
+All lengths are in grain diameters ``d``, stresses in ``P_a``, speeds in ``sqrt(P_a/rho_s)``
+(see :mod:`ngf.units`). Field descriptions state units and allowed ranges; a value outside
+its range is reported by :func:`validate` as one :class:`~ngf.errors.InputError` that names
+the field.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from .errors import InputError
+from .model import Material
+
+_STRICT = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+
+class AnnulusGeometry(BaseModel):
+    """Planar annulus with rough walls at ``R_i`` (turning) and ``R_o`` (at rest, confining)."""
+
+    model_config = _STRICT
+    inner_radius: float = Field(60.0, gt=0, description="R_i / d, > 0")
+    outer_radius: float = Field(180.0, gt=0, description="R_o / d, > R_i + 4")
+
+    @model_validator(mode="after")
+    def _gap(self):
+        if not self.outer_radius >= self.inner_radius + 4.0:
+            raise ValueError(
+                f"outer_radius must exceed inner_radius + 4 (= {self.inner_radius + 4:g}) d, "
+                f"got {self.outer_radius:g}"
+            )
+        return self
+
+
+class MeshSettings(BaseModel):
+    """Graded unstructured triangulation: fine at the turning wall, coarse at the outer wall."""
+
+    model_config = _STRICT
+    wall_size: float = Field(0.2, gt=0.005, le=5, description="element size at the inner wall [d], in (0.005, 5]")
+    outer_size: float = Field(4.0, gt=0.05, le=50, description="element size far from the inner wall [d], in (0.05, 50]")
+    grading: float = Field(0.25, gt=0.02, le=1, description="Netgen size grading (growth rate), in (0.02, 1]")
+    curve_order: int = Field(3, ge=1, le=6, description="polynomial order of the curved boundary, 1..6")
+
+
+MESH_PRESETS: dict[str, MeshSettings] = {
+    "coarse": MeshSettings(wall_size=0.4, outer_size=6.0),
+    "default": MeshSettings(wall_size=0.2, outer_size=4.0),
+    "fine": MeshSettings(wall_size=0.1, outer_size=3.0),
+}
+
+
+class Regularization(BaseModel):
+    """Explicit regularizations of the 2D Newton solver (normalized units).
+
+    * ``fluidity_floor`` ``g_min``: the viscosity and stress ratio use
+      ``g_eff = g_min + (g + sqrt(g^2 + g_min^2))/2`` so that ``P/g`` stays finite where the
+      fluidity decays to nothing (it falls ~14 decades across the default annulus).
+    * ``pressure_floor`` ``P_min``: the same smooth floor on ``P`` inside ``P/g`` and
+      ``sqrt(P)``, which keeps the Jacobian definite if a Newton iterate overshoots.
+    * ``smoothing`` ``w``: ``|mu - mu_s| -> sqrt((mu-mu_s)^2 + w^2)`` and
+      ``H(x) x^2 -> ((x + sqrt(x^2 + w^2))/2)^2`` in the fluidity equation.
+    * ``strain_rate_floor``: ``gamma_dot = sqrt(2 D:D + floor^2)``, keeping the derivative
+      finite at rest.
+
+    Halving or doubling each must not move the results (``tests/test_annular2d.py``).
+    """
+
+    model_config = _STRICT
+    fluidity_floor: float = Field(1e-12, gt=0, lt=1e-3, description="g_min [sqrt(P_a/rho_s)/d], in (0, 1e-3)")
+    pressure_floor: float = Field(1e-6, gt=0, lt=1e-1, description="P_min [P_a], in (0, 0.1)")
+    smoothing: float = Field(1e-5, gt=0, lt=1e-2, description="smoothing width of |mu - mu_s|, in (0, 0.01)")
+    strain_rate_floor: float = Field(1e-18, gt=0, lt=1e-6, description="gamma_dot floor [sqrt(P_a/rho_s)/d], in (0, 1e-6)")
+
+    def scaled(self, factor: float) -> "Regularization":
+        """All regularization widths multiplied by ``factor`` (for independence studies)."""
+        return Regularization(**{k: v * factor for k, v in self.model_dump().items()})
+
+
+class SolverSettings(BaseModel):
+    """Newton iteration controls."""
+
+    model_config = _STRICT
+    tolerance: float = Field(1e-9, gt=0, lt=1e-2, description="scaled residual tolerance, in (0, 0.01)")
+    max_iterations: int = Field(30, ge=1, le=500, description="Newton iterations per solve, 1..500")
+    linear_solver: Literal["umfpack", "pardiso", "sparsecholesky"] = Field(
+        "umfpack", description="sparse direct solver for the Newton Jacobian"
+    )
+    min_step: float = Field(1.0 / 64, gt=0, le=1, description="smallest line-search step, in (0, 1]")
+    progress: bool = Field(True, description="print one line per Newton iteration")
+
+
+class AnnularRun(BaseModel):
+    """Steady annular shear without intruder (paper Fig. S1)."""
+
+    model_config = _STRICT
+    wall_speed: float = Field(1e-5, gt=0, le=1, description="Omega R_i sqrt(rho_s/P_a), in (0, 1]")
+    dim: Literal[1, 2] = Field(2, description="1: axisymmetric solver, 2: plane-strain finite elements")
+    material: Material = Material()
+    geometry: AnnulusGeometry = AnnulusGeometry()
+    mesh: MeshSettings = MESH_PRESETS["default"]
+    mesh_preset: str | None = Field("default", description="name of the mesh preset used, if any")
+    regularization: Regularization = Regularization()
+    solver: SolverSettings = SolverSettings()
+
+
+def mesh_preset(name: str) -> MeshSettings:
+    """The named mesh preset, or an InputError listing the allowed names."""
+    if name not in MESH_PRESETS:
+        raise InputError("mesh", name, f"one of {', '.join(MESH_PRESETS)}")
+    return MESH_PRESETS[name]
+
+
+def validate(model: type[BaseModel], data: dict) -> BaseModel:
+    """Build ``model`` from ``data``; any schema violation becomes one InputError."""
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(p) for p in err["loc"]) or model.__name__
+        raise InputError(loc, err.get("input"), err["msg"]) from None

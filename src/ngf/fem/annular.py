@@ -1,0 +1,236 @@
+"""2D steady annular shear: Taylor–Hood P2/P1 velocity–pressure, P2 fluidity, full Newton.
+
+Boundary conditions (paper, SPEC §2): no slip on both walls, the inner wall turning at
+``W = Omega R_i`` (counter-clockwise, ``v = W e_theta``), the outer wall at rest; zero fluidity
+flux on both walls (natural). The outer wall's radial freedom sets the pressure level; in a
+steady state the wall does not move and the condition becomes "mean normal stress on the
+outer wall is ``-P_a``". On a no-slip wall ``n.D.n = 0`` (incompressibility), so this is
+``mean_{outer} P = 1``, imposed with one global Lagrange multiplier.
+
+The start is the 1D axisymmetric solution (:mod:`ngf.axisym`) interpolated onto the mesh; if
+Newton fails from there, the solve is continued from a larger fluidity floor down to the
+requested one (:func:`ngf.fem.continuation.ladder`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..axisym import solve_axisymmetric
+from ..config import AnnularRun, Regularization
+from ..geometry import annulus_mesh
+from . import forms
+from .continuation import ladder
+from .newton import Newton, NewtonRecord
+
+
+@dataclass
+class AnnularSolution:
+    """A converged 2D annular state with what is needed to post-process it."""
+
+    run: AnnularRun
+    mesh: object
+    state: object  # GridFunction on (velocity, pressure, fluidity, multiplier)
+    law: forms.ScaledLaw
+    record: NewtonRecord
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def velocity(self):
+        return self.state.components[0]
+
+    @property
+    def pressure(self):
+        return self.state.components[1]
+
+    @property
+    def scaled_fluidity(self):
+        return self.state.components[2]
+
+    def stress_ratio_cf(self):
+        return self.law.stress_ratio(self.velocity, self.scaled_fluidity)
+
+    def sample(self, cf, x, y) -> np.ndarray:
+        """Evaluate a coefficient function at points ``(x, y)``."""
+        vals = np.asarray(cf(self.mesh(np.asarray(x, float), np.asarray(y, float))))
+        return vals.reshape(len(x), -1).squeeze()
+
+    def radial_profile(self, n: int = 401, angle: float = 0.0) -> dict[str, np.ndarray]:
+        """Velocity ratio ``v_theta/(Omega R_i)``, normalized fluidity and ``mu`` along a radius."""
+        g = self.run.geometry
+        r = np.linspace(g.inner_radius, g.outer_radius, n)
+        c, s = np.cos(angle), np.sin(angle)
+        x, y = r * c, r * s
+        u = self.sample(self.velocity, x, y)
+        return {
+            "r": r,
+            "v_over_wall_speed": -u[:, 0] * s + u[:, 1] * c,
+            "fluidity": self.sample(self.scaled_fluidity, x, y) * self.law.speed_scale,
+            "stress_ratio": self.sample(self.stress_ratio_cf(), x, y),
+        }
+
+    def wall_torque_stress_ratio(self) -> float:
+        """``mu_w = tau_w/P_a`` from the reaction torque on the inner wall.
+
+        The reaction is the momentum residual tested with the Dirichlet lift of ``e_theta``
+        on the inner wall (variationally consistent, far more accurate than the pointwise
+        wall stress); divided by the wall length ``2 pi R_i``.
+        """
+        from ngsolve import BND, CoefficientFunction, GridFunction, sqrt, x, y
+
+        lift = GridFunction(self.state.space)
+        r = sqrt(x * x + y * y)
+        lift.components[0].Set(
+            CoefficientFunction((-y / r, x / r)), BND, definedon=self.mesh.Boundaries("inner")
+        )
+        res = self.state.vec.CreateVector()
+        _residual_form(self.state.space, self.law).Apply(self.state.vec, res)
+        tangential_force = -float(np.dot(res.FV().NumPy(), lift.vec.FV().NumPy()))
+        return abs(tangential_force) / (2 * np.pi * self.run.geometry.inner_radius)
+
+
+def _spaces(mesh):
+    from ngsolve import H1, NumberSpace, VectorH1
+
+    velocity = VectorH1(mesh, order=2, dirichlet="inner|outer")
+    pressure = H1(mesh, order=1)
+    fluidity = H1(mesh, order=2)
+    return velocity * pressure * fluidity * NumberSpace(mesh, definedon=mesh.Boundaries("outer"))
+
+
+def _residual_form(space, law: forms.ScaledLaw, outer_length: float | None = None):
+    """Nonlinear residual form of the coupled (u, P, G, multiplier) system."""
+    from ngsolve import BilinearForm, ds
+
+    (u, P, G, lam), (w, q, phi, nu) = space.TnT()
+    mesh = space.mesh
+    if outer_length is None:
+        from ngsolve import Integrate
+
+        outer_length = Integrate(1, mesh, definedon=mesh.Boundaries("outer"))
+    a = BilinearForm(space)
+    a += (forms.momentum(law, u, P, G, w) + forms.incompressibility(u, q)).Compile()
+    a += forms.fluidity(law, u, P, G, phi).Compile()
+    a += ((lam * q + (P - 1) * nu) / outer_length) * ds("outer")
+    return a
+
+
+def _block(space, i: int) -> slice:
+    rng = space.Range(i)
+    return slice(rng.start, rng.stop)
+
+
+def _stokes_start_form(space, law: forms.ScaledLaw, fluidity, outer_length: float):
+    """Linear Stokes problem with the viscosity ``1/G_eff`` of a frozen fluidity ``fluidity``.
+
+    Its solution is a velocity in discrete equilibrium with that fluidity, so that
+    ``mu = gamma_dot(u)/G`` starts consistent with the stress field; an interpolated velocity
+    is not (its ``mu`` errors are amplified by the source ``(mu - mu_s)^2 / W``). The
+    fluidity rows just hold ``G = fluidity``.
+    """
+    from ngsolve import BilinearForm, InnerProduct, Sym, ds, dx, grad
+
+    (u, P, G, lam), (w, q, phi, nu) = space.TnT()
+    viscosity = 1 / law.effective_fluidity(fluidity)
+    a = BilinearForm(space)
+    a += (2 * viscosity * InnerProduct(Sym(grad(u)), Sym(grad(w))) - P * forms.div(w)) * dx
+    a += forms.incompressibility(u, q)
+    a += (G - fluidity) * phi * dx
+    a += ((lam * q + (P - 1) * nu) / outer_length) * ds("outer")
+    return a
+
+
+def _row_scale(space, pressure_mass: np.ndarray):
+    """Row divisors: |Jacobian diagonal| for velocity and fluidity, ``int q_i`` for pressure."""
+    import scipy.sparse as sp
+
+    p_rows = _block(space, 1)
+    multiplier = _block(space, 3)
+
+    def scale(jacobian) -> np.ndarray:
+        diag = np.abs(sp.csr_matrix(jacobian.CSR(), shape=(space.ndof, space.ndof)).diagonal())
+        diag[p_rows] = pressure_mass
+        diag[multiplier] = 1.0
+        return np.where(diag > 0, diag, 1.0)
+
+    return scale
+
+
+def _set_initial_state(state, run: AnnularRun, law: forms.ScaledLaw) -> None:
+    """Interpolate the 1D solution: ``u = v(r)/W e_theta``, ``P = 1``, ``G = g(r)/W``."""
+    from ngsolve import BND, BSpline, CoefficientFunction, exp, log, sqrt, x, y
+
+    geo, W = run.geometry, run.wall_speed
+    one_d = solve_axisymmetric(W, run.material, geo.inner_radius, geo.outer_radius)
+    r_nodes = np.linspace(geo.inner_radius, geo.outer_radius, 2401)
+    knots = [r_nodes[0]] + list(r_nodes) + [r_nodes[-1]]
+    u_theta = BSpline(2, knots, list(one_d.velocity(r_nodes) / W))
+    floor = run.regularization.fluidity_floor
+    log_g = BSpline(2, knots, list(np.log(np.maximum(one_d.fluidity(r_nodes), floor))))
+    r = sqrt(x * x + y * y)
+    e_theta = CoefficientFunction((-y / r, x / r))
+    u, P, G, _ = state.components
+    u.Set(u_theta(r) * e_theta)
+    u.Set(e_theta, BND, definedon=state.space.mesh.Boundaries("inner"))
+    P.Set(1.0)
+    G.Set(exp(log_g(r)) / W)
+    state.components[3].vec[:] = 0.0
+
+
+def _pressure_positive(state) -> bool:
+    p = state.vec.FV().NumPy()[_block(state.space, 1)]
+    return bool(np.all(np.isfinite(state.vec.FV().NumPy())) and p.min() > 0)
+
+
+def solve_annular_2d(run: AnnularRun, log=print) -> AnnularSolution:
+    """Steady annular shear on the graded 2D mesh; raises ConvergenceError on failure."""
+    from ngsolve import GridFunction, H1, Integrate, LinearForm, dx
+
+    t0 = time.perf_counter()
+    mesh = annulus_mesh(run.geometry, run.mesh)
+    t_mesh = time.perf_counter() - t0
+    space = _spaces(mesh)
+    state = GridFunction(space)
+    W = run.wall_speed
+    law = forms.ScaledLaw(run.material, run.regularization, W)
+    _set_initial_state(state, run, law)
+
+    q = H1(mesh, order=1).TestFunction()
+    pressure_mass = LinearForm(q * dx).Assemble().vec.FV().NumPy().copy()
+    row_scale = _row_scale(space, pressure_mass)
+    outer_length = Integrate(1, mesh, definedon=mesh.Boundaries("outer"))
+
+    frozen = GridFunction(state.components[2].space)
+    frozen.vec.data = state.components[2].vec
+    start = Newton(
+        _stokes_start_form(space, law, frozen, outer_length), state, space.FreeDofs(),
+        row_scale, run.solver, _pressure_positive, log,
+    )
+    start_record = start.solve(label="stokes start")
+
+    def newton_at(regularization: Regularization) -> NewtonRecord:
+        step_law = forms.ScaledLaw(run.material, regularization, W)
+        form = _residual_form(space, step_law, outer_length)
+        newton = Newton(form, state, space.FreeDofs(), row_scale, run.solver, _pressure_positive, log)
+        return newton.solve(label=f"newton[g_min={regularization.fluidity_floor:.1e}]")
+
+    record = ladder(
+        target=run.regularization,
+        solve=newton_at,
+        state=state,
+        relaxed=lambda factor: run.regularization.model_copy(
+            update={"fluidity_floor": run.regularization.fluidity_floor * factor}
+        ),
+        log=log,
+    )
+    start_record.merge(record)
+    record = start_record
+    timings = {"mesh": t_mesh, "total": time.perf_counter() - t0, **record.timings}
+    log(
+        f"annular 2D: converged in {record.iterations} Newton steps, {space.ndof} DOFs, "
+        f"{mesh.ne} elements, {timings['total']:.1f} s"
+    )
+    return AnnularSolution(run, mesh, state, law, record, timings)

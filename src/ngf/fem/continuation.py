@@ -1,0 +1,71 @@
+"""Continuation with step control: walk a parameter to its target, halving steps that fail.
+
+Every step starts from the last *converged* state (saved and restored on failure), so a
+failed Newton solve is never used as a starting point, let alone reported.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from ..errors import ConvergenceError
+from .newton import NewtonRecord
+
+
+def follow_path(
+    solve_at: Callable[[float], NewtonRecord],
+    state,
+    start: float,
+    stop: float,
+    first_step: float,
+    min_step: float,
+    log: Callable[[str], None] = print,
+) -> NewtonRecord:
+    """Solve at parameters from ``start`` to ``stop`` (inclusive), adaptively.
+
+    ``solve_at(s)`` runs Newton at parameter ``s`` from the current ``state``. A failed step is
+    halved (down to ``min_step``), a success lets the next step grow by 1.5 (up to
+    ``first_step``). ``start`` must already be solvable from the initial state.
+    """
+    total = NewtonRecord()
+    saved = state.vec.CreateVector()
+    direction = np.sign(stop - start) or 1.0
+    s, step = start, abs(first_step)
+    total.merge(solve_at(s))
+    while s != stop:
+        trial = stop if abs(stop - s) <= step else s + direction * step
+        saved.data = state.vec
+        try:
+            total.merge(solve_at(trial))
+        except ConvergenceError as exc:
+            state.vec.data = saved
+            step /= 2
+            log(f"continuation: step to {trial:.4g} failed ({exc}); step now {step:.3g}")
+            if step < min_step:
+                raise ConvergenceError(
+                    f"continuation stalled at {s:.4g} (target {stop:.4g})", total.residual_history
+                ) from exc
+            continue
+        s, step = trial, min(1.5 * step, abs(first_step))
+    return total
+
+
+def ladder(target, solve, state, relaxed, log=print, decades: float = 4.0) -> NewtonRecord:
+    """Solve at ``target`` directly; if that fails, continue from ``relaxed(10**decades)``.
+
+    ``relaxed(factor)`` returns the parameter set ``factor`` times farther from the hard
+    problem (``relaxed(1) == target``); the path runs in ``log10(factor)`` from ``decades``
+    to 0.
+    """
+    saved = state.vec.CreateVector()
+    saved.data = state.vec
+    try:
+        return solve(target)
+    except ConvergenceError as exc:
+        log(f"direct solve failed ({exc}); continuing from a relaxed problem")
+        state.vec.data = saved
+    return follow_path(
+        lambda e: solve(relaxed(10.0**e)), state, decades, 0.0, first_step=1.0, min_step=1 / 16, log=log
+    )

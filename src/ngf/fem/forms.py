@@ -1,0 +1,78 @@
+"""The steady NGF equations as weak forms, one small function per equation.
+
+Unknowns, all scaled by a reference speed ``W`` (the wall speed in annular shear) so that they
+are O(1) whatever the driving rate: velocity ``u = v/W``, pressure ``P``, fluidity
+``G = g/W``. Because ``sigma' = 2 (P/g) D(v) = 2 (P/G) D(u)`` and ``mu = gamma_dot(v)/g =
+gamma_dot(u)/G``, the momentum balance is the same in scaled variables; only the local
+source of the fluidity equation carries ``1/W``.
+
+Weak forms, for test functions ``(w, q, phi)`` (normalized units, ``d = rho_s = 1``)::
+
+    momentum        int 2 (P_eff/G_eff) D(u):D(w) - P div w          = boundary terms
+    incompressible  int -div(u) q                                     = 0
+    fluidity        int A^2 grad G . grad phi + |mu - mu_s|_w G phi
+                        - pos_w(mu - mu_s)^2 sqrt(P_eff) / (mu b W) phi = 0   (n.grad G = 0)
+
+with ``G_eff = floored(G, g_min/W)``, ``P_eff = floored(P, P_min)``,
+``mu = gamma_dot(u)/G_eff`` and the smoothings of :class:`ngf.config.Regularization`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ngsolve import InnerProduct, Sym, div, dx, grad  # noqa: F401  (div re-exported)
+
+from .. import model
+from ..config import Regularization
+from ..model import Material
+
+
+@dataclass(frozen=True)
+class ScaledLaw:
+    """The constitutive law evaluated on scaled unknowns ``(u, P, G)`` with regularization."""
+
+    material: Material
+    regularization: Regularization
+    speed_scale: float
+
+    def effective_fluidity(self, G):
+        return model.floored(G, self.regularization.fluidity_floor / self.speed_scale)
+
+    def effective_pressure(self, P):
+        return model.floored(P, self.regularization.pressure_floor)
+
+    def strain_rate(self, u):
+        """``gamma_dot(u) = sqrt(2 D(u):D(u) + floor^2)`` in scaled units."""
+        floor = self.regularization.strain_rate_floor / self.speed_scale
+        return model.equivalent_strain_rate(Sym(grad(u)), floor)
+
+    def stress_ratio(self, u, G):
+        return model.flow_stress_ratio(self.strain_rate(u), self.effective_fluidity(G))
+
+    def viscosity(self, P, G):
+        """``P / g`` in units where the velocity is scaled: ``P_eff / G_eff``."""
+        return self.effective_pressure(P) / self.effective_fluidity(G)
+
+
+def momentum(law: ScaledLaw, u, P, G, w):
+    """``int 2 (P/g) D(u):D(w) - P div(w) dx``: equilibrium ``div sigma = 0``."""
+    return (2 * law.viscosity(P, G) * InnerProduct(Sym(grad(u)), Sym(grad(w))) - P * div(w)) * dx
+
+
+def incompressibility(u, q):
+    """``-int div(u) q dx``: ``div v = 0``."""
+    return -div(u) * q * dx
+
+
+def fluidity(law: ScaledLaw, u, P, G, phi):
+    """``int A^2 grad G.grad phi + |mu - mu_s| (G - g_loc/W) phi dx``; zero flux is natural."""
+    mat, width = law.material, law.regularization.smoothing
+    mu = law.stress_ratio(u, G)
+    excess = mu - mat.mu_s
+    source = model.smoothed_fluidity_source(mu, law.effective_pressure(P), width, mat)
+    return (
+        mat.A**2 * InnerProduct(grad(G), grad(phi))
+        + model.smooth_abs(excess, width) * G * phi
+        - source / law.speed_scale * phi
+    ) * dx

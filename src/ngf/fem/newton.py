@@ -1,0 +1,141 @@
+"""Full Newton on a nonlinear NGSolve form, with a backtracking line search.
+
+The Jacobian is NGSolve's symbolic linearization of the residual form
+(``BilinearForm.AssembleLinearization``), factorized by a sparse direct solver. Convergence is
+measured by a *scaled* residual: each row divided by a natural scale (the Jacobian diagonal
+for velocity and fluidity rows, the integral of the test function for pressure rows), so that
+every block reads in units of its own unknown. Without it the rows of the rigid outer region,
+where the viscosity is ``P/g_min``, would dominate any plain norm.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..config import SolverSettings
+from ..errors import ConvergenceError
+
+
+@dataclass
+class NewtonRecord:
+    """What a Newton solve did: residuals, step lengths, linear solves and timings."""
+
+    converged: bool = False
+    iterations: int = 0
+    residual_history: list[float] = field(default_factory=list)
+    step_lengths: list[float] = field(default_factory=list)
+    factorizations: int = 0
+    timings: dict[str, float] = field(
+        default_factory=lambda: {"assembly": 0.0, "factorization": 0.0, "solve": 0.0}
+    )
+
+    def merge(self, other: "NewtonRecord") -> None:
+        """Accumulate another solve (a continuation step) into this record."""
+        self.iterations += other.iterations
+        self.residual_history += other.residual_history
+        self.step_lengths += other.step_lengths
+        self.factorizations += other.factorizations
+        for k, v in other.timings.items():
+            self.timings[k] = self.timings.get(k, 0.0) + v
+        self.converged = other.converged
+
+
+class Newton:
+    """Newton–Raphson for ``R(x) = 0`` given by an NGSolve ``BilinearForm`` in trial functions.
+
+    ``row_scale(jacobian)`` returns per-DOF divisors (a NumPy array) of the residual, so that
+    ``max |R_i / s_i|`` over free DOFs is the convergence measure; ``admissible(x)`` rejects
+    iterates that leave the physical range (e.g. non-positive pressure).
+    """
+
+    def __init__(
+        self,
+        form,
+        gridfunction,
+        freedofs,
+        row_scale: Callable,
+        settings: SolverSettings,
+        admissible: Callable | None = None,
+        log: Callable[[str], None] | None = None,
+    ):
+        self.form, self.x, self.settings = form, gridfunction, settings
+        self.free = np.array(list(freedofs), dtype=bool)
+        self.freedofs = freedofs
+        self.row_scale = row_scale
+        self.admissible = admissible or (lambda x: True)
+        self.log = log or (lambda msg: None)
+        self._res = gridfunction.vec.CreateVector()
+
+    def residual_norms(self, scale: np.ndarray) -> tuple[float, float]:
+        """(max, RMS) of the scaled residual over free DOFs; ``inf`` if not finite.
+
+        The RMS is the line-search merit: for a fixed row scaling ``S`` the Newton direction
+        is a descent direction of ``||S R||_2``, not necessarily of the max norm.
+        """
+        self.form.Apply(self.x.vec, self._res)
+        r = self._res.FV().NumPy()[self.free] / scale
+        if not np.all(np.isfinite(r)):
+            return np.inf, np.inf
+        return float(np.max(np.abs(r))), float(np.sqrt(np.mean(r * r)))
+
+    def solve(self, label: str = "newton") -> NewtonRecord:
+        s, rec = self.settings, NewtonRecord()
+        x, res = self.x.vec, self._res
+        dx = x.CreateVector()
+        x_old = x.CreateVector()
+        scale = None
+        for it in range(s.max_iterations + 1):
+            t0 = time.perf_counter()
+            self.form.AssembleLinearization(x)
+            rec.timings["assembly"] += time.perf_counter() - t0
+            scale = self.row_scale(self.form.mat)[self.free]
+            rho, merit = self.residual_norms(scale)
+            if it == 0:
+                rec.residual_history.append(rho)
+                self.log(f"{label} it 0: residual {rho:.3e}")
+            if not np.isfinite(rho):
+                raise ConvergenceError(f"{label}: residual is not finite", rec.residual_history)
+            if rho < s.tolerance:
+                rec.converged = True
+                return rec
+            if it == s.max_iterations:
+                break
+            t0 = time.perf_counter()
+            inv = self.form.mat.Inverse(self.freedofs, inverse=s.linear_solver)
+            t1 = time.perf_counter()
+            dx.data = inv * res
+            t2 = time.perf_counter()
+            rec.factorizations += 1
+            rec.timings["factorization"] += t1 - t0
+            rec.timings["solve"] += t2 - t1
+            x_old.data = x
+            alpha, rho_new = 1.0, np.inf
+            while alpha >= s.min_step:
+                x.data = x_old - alpha * dx
+                if self.admissible(self.x):
+                    rho_new, merit_new = self.residual_norms(scale)
+                    if merit_new < (1 - 1e-4 * alpha) * merit:
+                        break
+                alpha /= 2
+            else:
+                x.data = x_old
+                self.log(f"{label} it {it + 1}: line search failed (residual {rho:.3e}, merit {merit:.3e})")
+                raise ConvergenceError(
+                    f"{label}: line search found no decrease below step {s.min_step}",
+                    rec.residual_history,
+                )
+            rec.iterations = it + 1
+            rec.residual_history.append(rho_new)
+            rec.step_lengths.append(alpha)
+            self.log(
+                f"{label} it {it + 1}: residual {rho_new:.3e} step {alpha:.3g} "
+                f"(factorization {t1 - t0:.2f} s)"
+            )
+        raise ConvergenceError(
+            f"{label}: no convergence to {s.tolerance:g} in {s.max_iterations} iterations",
+            rec.residual_history,
+        )
