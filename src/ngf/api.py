@@ -1,0 +1,175 @@
+"""The Python API: the same functions the ``ngf`` command calls, usable in a notebook.
+
+>>> import ngf
+>>> res = ngf.solve_annular(wall_speed=1e-5, A=1.8, dim=1)
+>>> round(res["stress_ratio_wall"], 4)
+0.3849
+
+Every function validates its input once (:mod:`ngf.config`), returns a
+:class:`~ngf.results.Result` of a converged solve, or raises
+:class:`~ngf.errors.InputError` / :class:`~ngf.errors.ConvergenceError`.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import axisym, plots
+from .config import AnnularRun, mesh_preset, validate
+from .results import Result, provenance, read_velocity_profile
+
+PROFILE_POINTS = 401
+
+
+def _stderr(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def annular_run(
+    wall_speed: float = 1e-5,
+    A: float = 1.8,
+    dim: int = 2,
+    mesh: str = "default",
+    **sections,
+) -> AnnularRun:
+    """Build a validated :class:`AnnularRun` from keyword arguments.
+
+    ``sections`` may hold ``material``, ``geometry``, ``regularization``, ``solver`` (dicts of
+    their fields) or a full ``mesh_settings`` dict overriding the preset ``mesh``.
+    """
+    material = {"A": A, **sections.pop("material", {})}
+    settings = sections.pop("mesh_settings", None)
+    data = {
+        "wall_speed": wall_speed,
+        "dim": dim,
+        "material": material,
+        "mesh": settings if settings is not None else mesh_preset(mesh).model_dump(),
+        "mesh_preset": None if settings is not None else mesh,
+        **sections,
+    }
+    return validate(AnnularRun, data)
+
+
+def run_annular(run: AnnularRun, log=_stderr) -> Result:
+    """Solve steady annular shear (1D axisymmetric or 2D finite elements)."""
+    return _annular_1d(run) if run.dim == 1 else _annular_2d(run, log)
+
+
+def solve_annular(wall_speed: float = 1e-5, A: float = 1.8, dim: int = 2, mesh: str = "default", log=_stderr, **sections) -> Result:
+    """Steady annular shear (paper Fig. S1); see :func:`annular_run` for the arguments."""
+    return run_annular(annular_run(wall_speed, A, dim, mesh, **sections), log)
+
+
+def _common(run: AnnularRun) -> dict:
+    return {"converged": True, "dim": run.dim, "wall_speed": run.wall_speed, "config": run.model_dump(), **provenance()}
+
+
+def _profile_1d(sol: axisym.AxisymmetricSolution) -> dict:
+    r = np.linspace(sol.inner_radius, sol.outer_radius, PROFILE_POINTS)
+    return {
+        "r_over_d": r,
+        "distance_over_d": r - sol.inner_radius,
+        "v_over_wall_speed": sol.velocity_over_wall_speed(r),
+        "fluidity": sol.fluidity(r),
+        "stress_ratio": sol.stress_ratio(r),
+    }
+
+
+def _profile_plot(profile: dict, title: str):
+    curves = [("ngf", profile["distance_over_d"], profile["v_over_wall_speed"])]
+    if "v_over_wall_speed_1d" in profile:
+        curves.append(("1D axisymmetric", profile["distance_over_d"], profile["v_over_wall_speed_1d"]))
+    return lambda path: plots.velocity_profile(path, curves, title=title)
+
+
+def _annular_1d(run: AnnularRun) -> Result:
+    t0 = time.perf_counter()
+    g = run.geometry
+    sol = axisym.solve_axisymmetric(run.wall_speed, run.material, g.inner_radius, g.outer_radius)
+    profile = _profile_1d(sol)
+    data = {
+        **_common(run),
+        "stress_ratio_wall": sol.mu_wall,
+        "yield_radius_over_d": sol.yield_radius,
+        "method": "Chebyshev collocation (48 points a piece) + Brent root of the wall speed",
+        "newton_iterations": 0,
+        "residual_history": [],
+        "dofs": 49 * len(sol.fluidity.coefficients),
+        "elements": len(sol.fluidity.coefficients),
+        "timings": {"total": time.perf_counter() - t0},
+    }
+    title = f"1D annular shear, A = {run.material.A:g}, wall speed {run.wall_speed:g}"
+    return Result(data, profile, {"profile.png": _profile_plot(profile, title)})
+
+
+def _annular_2d(run: AnnularRun, log) -> Result:
+    from .fem.annular import solve_annular_2d
+    from .fem.output import write_vtu
+
+    sol = solve_annular_2d(run, log=log)
+    p = sol.radial_profile(PROFILE_POINTS)
+    g = run.geometry
+    ref = axisym.solve_axisymmetric(run.wall_speed, run.material, g.inner_radius, g.outer_radius)
+    profile = {
+        "r_over_d": p["r"],
+        "distance_over_d": p["r"] - g.inner_radius,
+        "v_over_wall_speed": p["v_over_wall_speed"],
+        "fluidity": p["fluidity"],
+        "stress_ratio": p["stress_ratio"],
+        "v_over_wall_speed_1d": ref.velocity_over_wall_speed(p["r"]),
+    }
+    rec = sol.record
+    data = {
+        **_common(run),
+        "stress_ratio_wall": sol.wall_torque_stress_ratio(),
+        "stress_ratio_wall_1d": ref.mu_wall,
+        "max_velocity_difference_to_1d": float(
+            np.max(np.abs(profile["v_over_wall_speed"] - profile["v_over_wall_speed_1d"]))
+        ),
+        "newton_iterations": rec.iterations,
+        "residual_history": rec.residual_history,
+        "step_lengths": rec.step_lengths,
+        "factorizations": rec.factorizations,
+        "dofs": sol.state.space.ndof,
+        "elements": sol.mesh.ne,
+        "timings": sol.timings,
+    }
+    title = f"2D annular shear, A = {run.material.A:g}, wall speed {run.wall_speed:g}, {sol.mesh.ne} elements"
+    writers = {"profile.png": _profile_plot(profile, title), "fields.vtu": lambda path: write_vtu(sol, path)}
+    return Result(data, profile, writers)
+
+
+def calibrate(profile_csv: str | Path, wall_speed: float = 1e-5, **material) -> dict:
+    """Fit the nonlocal amplitude ``A`` to a measured profile (CSV of ``(r-R_i)/d, v/(Omega R_i)``)."""
+    run = annular_run(wall_speed=wall_speed, dim=1, material=material)
+    x, v = read_velocity_profile(profile_csv)
+    g = run.geometry
+    if x.max() > g.outer_radius - g.inner_radius:
+        from .errors import InputError
+
+        raise InputError("profile (r-R_i)/d", float(x.max()), f"<= R_o - R_i = {g.outer_radius - g.inner_radius:g}")
+    fit = axisym.calibrate_amplitude(x, v, run.wall_speed, run.material, g.inner_radius, g.outer_radius)
+    return {**fit, "wall_speed": run.wall_speed, "material": run.material.model_dump(), "data": {"distance_over_d": x.tolist(), "v_over_wall_speed": v.tolist()}, **provenance()}
+
+
+def write_calibration(fit: dict, out_dir: str | Path) -> None:
+    """Write ``calibration.json`` and ``calibration.png`` (data and fitted profile)."""
+    from .model import Material
+    from .results import atomic_write_text
+
+    out_dir = Path(out_dir)
+    atomic_write_text(out_dir / "calibration.json", __import__("json").dumps(fit, indent=1))
+    mat = Material(**{**fit["material"], "A": fit["A"]})
+    sol = axisym.solve_axisymmetric(fit["wall_speed"], mat)
+    x = np.linspace(0, 40, 400)
+    data = fit["data"]
+    plots.velocity_profile(
+        out_dir / "calibration.png",
+        [(f"1D model, A = {fit['A']:.3f}", x, sol.velocity_over_wall_speed(sol.inner_radius + x))],
+        points=("data", np.array(data["distance_over_d"]), np.array(data["v_over_wall_speed"])),
+        title="calibration of the nonlocal amplitude A",
+    )

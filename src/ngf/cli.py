@@ -1,0 +1,140 @@
+"""The ``ngf`` command: parses, calls :mod:`ngf.api`, prints, exits. No logic of its own.
+
+Exit status: 0 success, 1 a solve did not converge (residual history printed, no result
+written), 2 bad input (one line naming the field and the allowed range).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from . import __version__, api
+from .errors import ConvergenceError, InputError
+
+
+def _annular_parser(sub) -> None:
+    p = sub.add_parser("annular", help="steady annular shear without intruder (paper Fig. S1)")
+    p.add_argument("--wall-speed", type=float, default=1e-5, help="Omega R_i sqrt(rho_s/P_a), in (0, 1]")
+    p.add_argument("--dim", type=int, default=2, choices=(1, 2), help="1: axisymmetric, 2: finite elements")
+    p.add_argument("--A", type=float, default=1.8, help="nonlocal amplitude (default 1.8)")
+    p.add_argument("--mu-s", type=float, default=None, help="static yield stress ratio (default 0.3819)")
+    p.add_argument("--b", type=float, default=None, help="local rate sensitivity (default 0.9377)")
+    p.add_argument("--inner-radius", type=float, default=None, help="R_i/d (default 60)")
+    p.add_argument("--outer-radius", type=float, default=None, help="R_o/d (default 180)")
+    p.add_argument("--mesh", default="default", help="mesh preset: coarse, default, fine")
+    p.add_argument("--wall-size", type=float, default=None, help="override: element size at the inner wall [d]")
+    p.add_argument("--outer-size", type=float, default=None, help="override: element size far away [d]")
+    p.add_argument("--fluidity-floor", type=float, default=None, help="g_min (default 1e-12)")
+    p.add_argument("--smoothing", type=float, default=None, help="width of the |mu-mu_s| smoothing (default 1e-5)")
+    p.add_argument("--max-iterations", type=int, default=None, help="Newton iteration cap (default 30)")
+    p.add_argument("--tolerance", type=float, default=None, help="scaled residual tolerance (default 1e-9)")
+    _output_args(p)
+
+
+def _output_args(p) -> None:
+    p.add_argument("--out", default=None, help="output directory")
+    p.add_argument("--overwrite", action="store_true", help="replace results already in --out")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+def _given(**kw) -> dict:
+    return {k: v for k, v in kw.items() if v is not None}
+
+
+def _cmd_annular(args) -> int:
+    sections = {
+        "material": _given(mu_s=args.mu_s, b=args.b),
+        "geometry": _given(inner_radius=args.inner_radius, outer_radius=args.outer_radius),
+        "regularization": _given(fluidity_floor=args.fluidity_floor, smoothing=args.smoothing),
+        "solver": _given(max_iterations=args.max_iterations, tolerance=args.tolerance, progress=not args.quiet),
+    }
+    overrides = _given(wall_size=args.wall_size, outer_size=args.outer_size)
+    if overrides:
+        from .config import mesh_preset
+
+        sections["mesh_settings"] = {**mesh_preset(args.mesh).model_dump(), **overrides}
+    run = api.annular_run(args.wall_speed, args.A, args.dim, args.mesh, **sections)
+    out = _output_dir(args, f"out/annular-{run.dim}d")
+    log = (lambda m: None) if args.quiet else api._stderr
+    result = api.run_annular(run, log=log)
+    result.write(out)
+    d = result.data
+    print(
+        f"converged: mu_w = {d['stress_ratio_wall']:.6f}, {d['newton_iterations']} Newton iterations, "
+        f"{d['dofs']} DOFs, {d['timings']['total']:.1f} s -> {out}"
+    )
+    return 0
+
+
+def _cmd_calibrate(args) -> int:
+    out = _output_dir(args, "out/calibrate")
+    material = _given(mu_s=args.mu_s, b=args.b)
+    fit = api.calibrate(args.profile, wall_speed=args.wall_speed, **material)
+    out.mkdir(parents=True, exist_ok=True)
+    api.write_calibration(fit, out)
+    print(f"A = {fit['A']:.4f} (RMS misfit {fit['rms']:.3g} of the wall speed, {fit['points']} points) -> {out}")
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from .studies.reproduce import reproduce
+
+    out = Path(args.out or "out/reproduce")
+    summary = reproduce(out, full=args.full, log=(lambda m: None) if args.quiet else api._stderr)
+    print(json.dumps(summary, indent=1))
+    print(f"report: {out / 'report.md'}")
+    return 0
+
+
+def _output_dir(args, default: str) -> Path:
+    out = Path(args.out or default)
+    if (out / "result.json").exists() or (out / "calibration.json").exists():
+        if not args.overwrite:
+            raise InputError("--out", str(out), "a directory without earlier results (or pass --overwrite)")
+    return out
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="ngf", description="Nonlocal granular fluidity solver")
+    parser.add_argument("--version", action="version", version=f"ngf {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    _annular_parser(sub)
+    c = sub.add_parser("calibrate", help="fit A to a measured velocity profile (1D solver)")
+    c.add_argument("profile", help="CSV with columns (r-R_i)/d, v/(Omega R_i)")
+    c.add_argument("--wall-speed", type=float, default=1e-5, help="Omega R_i sqrt(rho_s/P_a) of the model")
+    c.add_argument("--mu-s", type=float, default=None)
+    c.add_argument("--b", type=float, default=None)
+    _output_args(c)
+    r = sub.add_parser("reproduce", help="rebuild the paper's figures with a report")
+    mode = r.add_mutually_exclusive_group()
+    mode.add_argument("--quick", action="store_true", help="representative subset (default)")
+    mode.add_argument("--full", action="store_true", help="all figures at paper resolution")
+    r.add_argument("--out", default=None, help="output directory (default out/reproduce)")
+    r.add_argument("--quiet", action="store_true")
+    return parser
+
+
+COMMANDS = {"annular": _cmd_annular, "calibrate": _cmd_calibrate, "reproduce": _cmd_reproduce}
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return COMMANDS[args.command](args)
+    except InputError as exc:
+        print(f"ngf: error: {exc}", file=sys.stderr)
+        return 2
+    except ConvergenceError as exc:
+        history = ", ".join(f"{r:.3e}" for r in exc.residual_history)
+        print(f"ngf: not converged: {exc}\nresidual history: [{history}]\nno result written", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("ngf: interrupted; no partial result written", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,17 @@
+"""Field output of 2D solutions: VTU for ParaView, in normalized (not scaled) units."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def write_vtu(solution, path: Path) -> None:
+    """Write velocity, pressure, fluidity, stress ratio and strain rate to ``path`` (.vtu)."""
+    from ngsolve import VTKOutput
+
+    law, W = solution.law, solution.law.speed_scale
+    u, P, G = solution.velocity, solution.pressure, solution.scaled_fluidity
+    coefs = [W * u, P, W * G, law.stress_ratio(u, G), W * law.strain_rate(u)]
+    names = ["velocity", "pressure", "fluidity", "stress_ratio", "strain_rate"]
+    stem = str(Path(path).with_suffix(""))
+    VTKOutput(ma=solution.mesh, coefs=coefs, names=names, filename=stem, subdivision=1).Do()

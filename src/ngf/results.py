@@ -1,0 +1,127 @@
+"""The Result record and its files: ``result.json``, ``profile.csv``, ``fields.vtu``.
+
+A Result is written only for a converged solve. Files go to a temporary folder beside the
+target and are moved into place one by one with ``os.replace`` (atomic on POSIX), so an
+interrupted run never leaves a half-written file under its final name.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import platform
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from . import __version__
+from .errors import InputError
+
+
+def provenance() -> dict:
+    """Versions of ngf and of the libraries behind the numbers."""
+    info = {"ngf_version": __version__, "python": platform.python_version()}
+    for name in ("ngsolve", "numpy", "scipy"):
+        try:
+            info[f"{name}_version"] = __import__(name).__version__
+        except ImportError:  # pragma: no cover - ngsolve is a hard dependency of 2D runs
+            info[f"{name}_version"] = None
+    return info
+
+
+@dataclass
+class Result:
+    """Scalars, a radial profile and provenance of one converged run (normalized units).
+
+    ``writers`` maps extra file names (e.g. ``fields.vtu``) to functions that write them to a
+    given path; they are called inside the temporary folder.
+    """
+
+    data: dict
+    profile: dict[str, np.ndarray]
+    writers: dict[str, Callable[[Path], None]] = field(default_factory=dict, repr=False)
+
+    def __getitem__(self, key):
+        return self.data[key]
+
+    def to_json(self) -> dict:
+        out = dict(self.data)
+        out["profile"] = {k: np.asarray(v).tolist() for k, v in self.profile.items()}
+        return out
+
+    def write(self, out_dir: str | Path, extra: dict[str, Callable[[Path], None]] | None = None) -> Path:
+        """Write ``result.json``, ``profile.csv`` and every writer's file into ``out_dir``."""
+        if not self.data.get("converged"):
+            raise RuntimeError("refusing to write a result of a solve that did not converge")
+        out_dir = Path(out_dir)
+        if out_dir.exists() and not out_dir.is_dir():
+            raise InputError("out", str(out_dir), "a directory path (it names an existing file)")
+        out_dir.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=".ngf-tmp-", dir=out_dir))
+        try:
+            (tmp / "result.json").write_text(json.dumps(self.to_json(), indent=1))
+            write_profile_csv(tmp / "profile.csv", self.profile)
+            for name, writer in {**self.writers, **(extra or {})}.items():
+                writer(tmp / name)
+            for item in tmp.iterdir():
+                os.replace(item, out_dir / item.name)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+        return out_dir
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".ngf-tmp-", dir=path.parent)
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+
+
+def write_profile_csv(path: Path, profile: dict[str, np.ndarray]) -> None:
+    names = list(profile)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(names)
+        for row in zip(*(np.asarray(profile[n]) for n in names)):
+            w.writerow([f"{v:.10g}" for v in row])
+
+
+def read_velocity_profile(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """Read a measured profile: two columns ``(r - R_i)/d, v/(Omega R_i)``.
+
+    Blank lines and lines starting with ``#`` are skipped; one non-numeric first line is
+    taken as a header. Any other malformed line is an InputError naming the line.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("profile", str(path), "an existing CSV file")
+    rows = []
+    with open(path, newline="") as fh:
+        for lineno, row in enumerate(csv.reader(fh), start=1):
+            if not row or not "".join(row).strip() or row[0].lstrip().startswith("#"):
+                continue
+            try:
+                values = [float(c) for c in row]
+            except ValueError:
+                if not rows and lineno == 1:
+                    continue  # header
+                raise InputError(f"{path.name} line {lineno}", ",".join(row), "two numbers") from None
+            if len(values) != 2 or not all(np.isfinite(values)):
+                raise InputError(
+                    f"{path.name} line {lineno}", ",".join(row), "two finite numbers: (r-R_i)/d, v/(Omega R_i)"
+                )
+            rows.append(values)
+    if len(rows) < 3:
+        raise InputError("profile", str(path), "at least 3 data rows of (r-R_i)/d, v/(Omega R_i)")
+    data = np.array(rows)
+    if data[:, 0].min() < 0:
+        raise InputError("profile (r-R_i)/d", float(data[:, 0].min()), ">= 0 (distance from the inner wall)")
+    return data[:, 0], data[:, 1]
