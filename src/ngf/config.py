@@ -106,6 +106,69 @@ class AnnularRun(BaseModel):
     solver: SolverSettings = SolverSettings()
 
 
+class IntruderGeometry(AnnulusGeometry):
+    """The annulus with a rigid, frictionless circular intruder centred ``L`` from the inner wall."""
+
+    distance: float = Field(24.0, gt=0, description="L/d: inner wall to intruder centre")
+    diameter: float = Field(2.0, gt=0, description="D/d, > 0")
+
+    @model_validator(mode="after")
+    def _inside(self):
+        gap = 2.0  # clear granular layer (in d) required between intruder and each wall
+        inner_gap = self.distance - self.diameter / 2
+        outer_gap = self.outer_radius - (self.inner_radius + self.distance + self.diameter / 2)
+        if inner_gap < gap or outer_gap < gap:
+            lo = gap + self.diameter / 2
+            hi = self.outer_radius - self.inner_radius - gap - self.diameter / 2
+            raise ValueError(
+                f"distance L = {self.distance:g} d puts the intruder within {gap:g} d of a wall; "
+                f"allowed: {lo:g} <= L <= {hi:g} for D = {self.diameter:g}"
+            )
+        return self
+
+
+class IntruderMesh(MeshSettings):
+    """Mesh settings with the intruder's boundary element size."""
+
+    intruder_size: float = Field(0.2, gt=0.01, le=1, description="element size on the intruder boundary [d], in (0.01, 1]")
+
+
+INTRUDER_MESH_PRESETS: dict[str, IntruderMesh] = {
+    "coarse": IntruderMesh(intruder_size=0.23, wall_size=0.3, outer_size=5.0),
+    "default": IntruderMesh(intruder_size=0.2, wall_size=0.2, outer_size=4.0),
+    "fine": IntruderMesh(intruder_size=0.17, wall_size=0.15, outer_size=3.0),
+}
+
+
+class IntruderRun(BaseModel):
+    """Intruder drag or creep: speed control (``speed``) or force control (``force``).
+
+    ``speed`` is ``|V| sqrt(rho_s/P_a)``, ``force`` is ``F/(P_a D)``; both act against the
+    inner wall's motion (the paper's set-up), so the reported ``intruder_speed`` (signed along
+    the wall's direction) is negative.
+    """
+
+    model_config = _STRICT
+    speed: float | None = Field(None, gt=0, le=1, description="V sqrt(rho_s/P_a), in (0, 1]")
+    force: float | None = Field(None, gt=0, le=50, description="F/(P_a D), in (0, 50]")
+    wall_speed: float = Field(0.0, ge=0, le=1, description="Omega R_i sqrt(rho_s/P_a), in [0, 1]")
+    intruder_fluidity: Literal["filled", "neumann"] = Field(
+        "filled", description="fluidity solved inside the disc (paper) or zero flux on its boundary"
+    )
+    material: Material = Material()
+    geometry: IntruderGeometry = IntruderGeometry()
+    mesh: IntruderMesh = INTRUDER_MESH_PRESETS["default"]
+    mesh_preset: str | None = Field("default", description="name of the mesh preset used, if any")
+    regularization: Regularization = Regularization()
+    solver: SolverSettings = SolverSettings()
+
+    @model_validator(mode="after")
+    def _control(self):
+        if (self.speed is None) == (self.force is None):
+            raise ValueError("give exactly one of speed (V sqrt(rho_s/P_a)) or force (F/(P_a D))")
+        return self
+
+
 def mesh_preset(name: str) -> MeshSettings:
     """The named mesh preset, or an InputError listing the allowed names."""
     if name not in MESH_PRESETS:

@@ -65,7 +65,7 @@ def incompressibility(u, q):
     return -div(u) * q * dx
 
 
-def fluidity(law: ScaledLaw, u, P, G, phi):
+def fluidity(law: ScaledLaw, u, P, G, phi, region=None):
     """``int A^2 grad G.grad phi + |mu - mu_s| (G - g_loc/W) phi dx``; zero flux is natural."""
     mat, width = law.material, law.regularization.smoothing
     mu = law.stress_ratio(u, G)
@@ -75,4 +75,34 @@ def fluidity(law: ScaledLaw, u, P, G, phi):
         mat.A**2 * InnerProduct(grad(G), grad(phi))
         + model.smooth_abs(excess, width) * G * phi
         - source / law.speed_scale * phi
-    ) * dx
+    ) * dx(definedon=region)
+
+
+def rigid_fluidity(law: ScaledLaw, G, phi, region):
+    """The fluidity equation in a rigid region (the ``filled`` intruder): no flow, ``mu = 0``.
+
+    ``A^2 lap G = mu_s G``: no local source, decay over ``xi(0) = A d / sqrt(mu_s)``.
+    """
+    mat = law.material
+    return (mat.A**2 * InnerProduct(grad(G), grad(phi)) + mat.mu_s * G * phi) * dx(definedon=region)
+
+
+def pseudo_time(G, G_old, phi, inverse_step, region=None):
+    """``int (G - G_old)/dtau phi dx``: backward-Euler pseudo-time term of the fluidity.
+
+    The dynamic NGF form ``t0 dg/dt = A^2 lap g - |mu - mu_s| (g - g_loc)`` integrated in a
+    pseudo time; it damps the first Newton steps and vanishes as ``dtau -> inf``.
+    """
+    return inverse_step * (G - G_old) * phi * dx(definedon=region)
+
+
+def frictionless_contact(u, w, lam, kappa, normal, speed, direction, boundary="intruder"):
+    """Rigid frictionless intruder moving with ``speed`` along ``direction``.
+
+    ``int_G lam (w.n) + kappa (u.n - speed direction.n) ds``: no penetration, no tangential
+    traction; the multiplier ``lam`` is the normal traction ``n.sigma.n`` on the intruder.
+    """
+    from ngsolve import ds
+
+    un = InnerProduct(u, normal)
+    return (lam * InnerProduct(w, normal) + kappa * (un - speed * InnerProduct(direction, normal))) * ds(boundary)

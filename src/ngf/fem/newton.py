@@ -82,13 +82,19 @@ class Newton:
             return np.inf, np.inf
         return float(np.max(np.abs(r))), float(np.sqrt(np.mean(r * r)))
 
-    def solve(self, label: str = "newton") -> NewtonRecord:
+    def solve(self, label: str = "newton", max_iterations: int | None = None, require_convergence: bool = True) -> NewtonRecord:
+        """Iterate to the tolerance; raise ConvergenceError unless it is reached.
+
+        With ``require_convergence=False`` at most ``max_iterations`` steps are taken and the
+        record is returned either way (used by pseudo-transient continuation).
+        """
         s, rec = self.settings, NewtonRecord()
+        cap = s.max_iterations if max_iterations is None else max_iterations
         x, res = self.x.vec, self._res
         dx = x.CreateVector()
         x_old = x.CreateVector()
         scale = None
-        for it in range(s.max_iterations + 1):
+        for it in range(cap + 1):
             t0 = time.perf_counter()
             self.form.AssembleLinearization(x)
             rec.timings["assembly"] += time.perf_counter() - t0
@@ -102,7 +108,7 @@ class Newton:
             if rho < s.tolerance:
                 rec.converged = True
                 return rec
-            if it == s.max_iterations:
+            if it == cap:
                 break
             t0 = time.perf_counter()
             inv = self.form.mat.Inverse(self.freedofs, inverse=s.linear_solver)
@@ -135,7 +141,9 @@ class Newton:
                 f"{label} it {it + 1}: residual {rho_new:.3e} step {alpha:.3g} "
                 f"(factorization {t1 - t0:.2f} s)"
             )
+        if not require_convergence:
+            return rec
         raise ConvergenceError(
-            f"{label}: no convergence to {s.tolerance:g} in {s.max_iterations} iterations",
+            f"{label}: no convergence to {s.tolerance:g} in {cap} iterations",
             rec.residual_history,
         )
