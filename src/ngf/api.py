@@ -173,3 +173,95 @@ def write_calibration(fit: dict, out_dir: str | Path) -> None:
         points=("data", np.array(data["distance_over_d"]), np.array(data["v_over_wall_speed"])),
         title="calibration of the nonlocal amplitude A",
     )
+
+
+# --- intruder ---------------------------------------------------------------------------
+
+COLD_DRAG_SPEED = 1e-2  # drag solves start here (rate-dependent, widely fluidized) and walk down
+
+
+def intruder_run(L: float = 24.0, speed=None, force=None, wall_speed: float = 0.0, mesh: str = "default", **sections):
+    """Build a validated :class:`IntruderRun` (``speed`` = ``V sqrt(rho_s/P_a)``, ``force`` = ``F/(P_a D)``)."""
+    from .config import INTRUDER_MESH_PRESETS, IntruderRun
+    from .errors import InputError
+
+    settings = sections.pop("mesh_settings", None)
+    if settings is None and mesh not in INTRUDER_MESH_PRESETS:
+        raise InputError("mesh", mesh, f"one of {', '.join(INTRUDER_MESH_PRESETS)}")
+    geometry = {"distance": L, **sections.pop("geometry", {})}
+    data = {
+        "speed": speed, "force": force, "wall_speed": wall_speed, "geometry": geometry,
+        "mesh": settings if settings is not None else INTRUDER_MESH_PRESETS[mesh].model_dump(),
+        "mesh_preset": None if settings is not None else mesh, **sections,
+    }
+    return validate(IntruderRun, data)
+
+
+def _drag_problem(run, log):
+    """A converged drag (``Omega = 0``, speed control) problem at ``run.speed``."""
+    from .errors import InputError
+    from .fem.intruder import IntruderProblem, walk_speed
+
+    if run.wall_speed != 0 or run.speed is None:
+        raise InputError(
+            "wall_speed/force", {"wall_speed": run.wall_speed, "force": run.force},
+            "this version solves drag only: wall_speed = 0 with --speed (creep and force control come next)",
+        )
+    start = max(run.speed, COLD_DRAG_SPEED)
+    pb = IntruderProblem(run, speed_scale=start, log=log)
+    pb.set_speed(start)
+    pb.cold_drag_solve()
+    if run.speed != start:
+        walk_speed(pb, run.speed)
+    return pb
+
+
+def intruder_result(pb) -> Result:
+    """The Result of a converged intruder problem (any control)."""
+    from .fem.output import write_vtu
+
+    run = pb.run
+    forces = pb.forces()
+    rec = pb.record
+    data = {
+        "converged": True, "control": "speed" if run.speed is not None else "force",
+        "intruder_speed": pb.intruder_speed(), "force_over_PaD": forces["multiplier"],
+        "force_checks": forces, "wall_speed": run.wall_speed, "L_over_d": run.geometry.distance,
+        "intruder_fluidity": run.intruder_fluidity, "fluidity_at_intruder": pb.fluidity_at_intruder(),
+        **pb.extremes(), "stress_ratio_cap_active": None, "speed_scale": pb.speed_scale,
+        "newton_iterations": rec.iterations, "residual_history": rec.residual_history,
+        "factorizations": rec.factorizations, "dofs": pb.space.ndof, "elements": pb.mesh.ne,
+        "timings": {**pb.timings, **rec.timings}, "config": run.model_dump(), **provenance(),
+    }
+    data["stress_ratio_cap_active"] = bool(data["max_stress_ratio"] > 0.98 * run.regularization.stress_ratio_cap)
+    return Result(data, pb.radial_profile(), {"fields.vtu": lambda path: write_vtu(pb, path)}, profile_key="radial_profile")
+
+
+def run_intruder(run, log=_stderr) -> Result:
+    """Solve one intruder case (drag with ``Omega = 0`` under speed control in this version)."""
+    t0 = time.perf_counter()
+    pb = _drag_problem(run, log)
+    res = intruder_result(pb)
+    res.data["timings"]["total"] = time.perf_counter() - t0
+    return res
+
+
+def drag_curve(run, speeds, log=_stderr, on_point=None) -> list[Result]:
+    """Fig. 2: the drag force at each of ``speeds`` (descending order is walked in one chain)."""
+    from .fem.intruder import walk_speed
+
+    speeds = sorted(speeds, reverse=True)
+    first = run.model_copy(update={"speed": speeds[0]})
+    t0 = time.perf_counter()
+    pb = _drag_problem(first, log)
+    results = []
+    for v in speeds:
+        if v != speeds[0]:
+            walk_speed(pb, v)
+        pb.run = run.model_copy(update={"speed": v})
+        res = intruder_result(pb)
+        res.data["timings"]["total"] = time.perf_counter() - t0
+        results.append(res)
+        if on_point is not None:
+            on_point(res)
+    return results

@@ -21,22 +21,40 @@ and the flow rule ``gamma_dot = |r omega'| = g mu`` gives ``omega' = -g mu / r``
 
 The ODE is solved by Chebyshev collocation on subintervals split at the yield radius
 ``r_y = R_i sqrt(mu_w/mu_s)``, where ``|mu - mu_s|`` has its kink, and graded toward the wall;
-every coefficient is analytic on each piece, so the error decays spectrally (about 1e-12 at
-the default 48 points a piece, see ``tests/test_axisym.py``).
+every coefficient is analytic on each piece, so the error decays spectrally: from 12 points a
+piece on, ``mu_w`` agrees to ~1e-13 and ``v/(Omega R_i)`` to a few 1e-11 (roundoff) with 64
+points; 48 is the default (see ``tests/test_axisym.py``).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
 from scipy.optimize import brentq, least_squares
+from scipy.sparse import csc_matrix
+from scipy.sparse.linalg import spsolve
 
 from .errors import ConvergenceError, InputError
 from .model import GLASS_BEADS, Material, fluidity_source
 
 
+@lru_cache(maxsize=16)
+def _values_to_coefficients(n: int) -> np.ndarray:
+    """Matrix taking values at the ascending Lobatto nodes to Chebyshev coefficients.
+
+    Equivalent to ``chebfit(x, values, n)`` (interpolation, the Vandermonde matrix is square
+    and well conditioned at these nodes) without a least-squares solve per call.
+    """
+    x, _ = _cheb_nodes_and_derivative(n)
+    out = np.linalg.inv(cheb.chebvander(x, n))
+    out.flags.writeable = False  # cached: shared by every caller
+    return out
+
+
+@lru_cache(maxsize=16)
 def _cheb_nodes_and_derivative(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Chebyshev–Lobatto nodes on [-1, 1] (ascending) and the differentiation matrix."""
     x = -np.cos(np.pi * np.arange(n + 1) / n)
@@ -46,6 +64,7 @@ def _cheb_nodes_and_derivative(n: int) -> tuple[np.ndarray, np.ndarray]:
     dx = x[:, None] - x[None, :] + np.eye(n + 1)
     D = np.outer(c, 1.0 / c) / dx
     D -= np.diag(D.sum(axis=1))
+    x.flags.writeable = D.flags.writeable = False  # cached: shared by every caller
     return x, D
 
 
@@ -62,6 +81,8 @@ class _Piecewise:
         out = np.empty_like(r)
         for i, c in enumerate(self.coefficients):
             sel = k == i
+            if not sel.any():
+                continue
             a, b = self.edges[i], self.edges[i + 1]
             out[sel] = cheb.chebval((2 * r[sel] - a - b) / (b - a), c)
         return out
@@ -141,20 +162,26 @@ def _solve_fluidity(mu_wall, r_i, r_o, material, n) -> _Piecewise:
         M[first, k * size : (k + 1) * size] = derivs[k][-1]
         M[first, first : first + size] -= derivs[k + 1][0]
         rhs[first] = 0
-    g = np.linalg.solve(M, rhs)
-    coeffs = [cheb.chebfit(x, g[k * size : (k + 1) * size], n) for k in range(m)]
+    # Sparse LU (SuperLU) of the row-equilibrated system: the blocks are coupled only
+    # through the interface rows, and a dense solve goes through multithreaded BLAS, which
+    # is ~40x slower when the machine is loaded.
+    scale = 1.0 / np.abs(M).max(axis=1)
+    g = spsolve(csc_matrix(M * scale[:, None]), rhs * scale)
+    to_coefficients = _values_to_coefficients(n)
+    coeffs = [to_coefficients @ g[k * size : (k + 1) * size] for k in range(m)]
     return _Piecewise(edges, coeffs)
 
 
 def _angular_velocity(g: _Piecewise, mu_wall, r_i, n) -> _Piecewise:
     """``omega(r) = int_r^{R_o} g mu / s ds``, integrated exactly piece by piece."""
     x, _ = _cheb_nodes_and_derivative(n)
+    to_coefficients = _values_to_coefficients(n)
     pieces, tail = [], 0.0
     for k in reversed(range(len(g.coefficients))):
         a, b = g.edges[k], g.edges[k + 1]
         r = a + (b - a) * (x + 1) / 2
         f = g(r) * mu_wall * r_i**2 / r**3
-        c = cheb.chebint(cheb.chebfit(x, f, n), lbnd=1.0) * (b - a) / 2  # int_b^r
+        c = cheb.chebint(to_coefficients @ f, lbnd=1.0) * (b - a) / 2  # int_b^r
         c = -c
         c[0] += tail
         tail = cheb.chebval(-1.0, c)

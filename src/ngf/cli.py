@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -27,7 +28,7 @@ def _annular_parser(sub) -> None:
     p.add_argument("--mesh", default="default", help="mesh preset: coarse, default, fine")
     p.add_argument("--wall-size", type=float, default=None, help="override: element size at the inner wall [d]")
     p.add_argument("--outer-size", type=float, default=None, help="override: element size far away [d]")
-    p.add_argument("--fluidity-floor", type=float, default=None, help="g_min (default 1e-12)")
+    p.add_argument("--fluidity-floor", type=float, default=None, help="g_min relative to the wall speed (default 1e-7)")
     p.add_argument("--smoothing", type=float, default=None, help="width of the |mu-mu_s| smoothing (default 1e-5)")
     p.add_argument("--max-iterations", type=int, default=None, help="Newton iteration cap (default 30)")
     p.add_argument("--tolerance", type=float, default=None, help="scaled residual tolerance (default 1e-9)")
@@ -120,8 +121,37 @@ def build_parser() -> argparse.ArgumentParser:
 COMMANDS = {"annular": _cmd_annular, "calibrate": _cmd_calibrate, "reproduce": _cmd_reproduce}
 
 
+_NEGATIVE_NUMBER = re.compile(r"^-(\d|\.\d)")
+
+
+def _attach_negative_values(argv: list[str]) -> list[str]:
+    """``--opt -1e-5`` -> ``--opt=-1e-5``.
+
+    argparse takes a token such as ``-1e-5`` (exponent notation) for an option, so
+    ``--wall-speed -1e-5`` would fail with "expected one argument" instead of reaching the
+    range check that names the field.
+    """
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        tok = argv[i]
+        if (
+            tok.startswith("--")
+            and "=" not in tok
+            and i + 1 < len(argv)
+            and _NEGATIVE_NUMBER.match(argv[i + 1])
+        ):
+            out.append(f"{tok}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(tok)
+            i += 1
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(_attach_negative_values(argv))
     try:
         return COMMANDS[args.command](args)
     except InputError as exc:

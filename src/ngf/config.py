@@ -53,7 +53,13 @@ MESH_PRESETS: dict[str, MeshSettings] = {
 
 
 class Regularization(BaseModel):
-    """Explicit regularizations of the 2D Newton solver (normalized units).
+    """Explicit regularizations of the 2D Newton solver.
+
+    The two floors are *relative to the speed scale* ``S`` of the run (the wall speed
+    ``Omega R_i``, or the intruder speed when the wall is at rest): ``g_min`` is in units of
+    ``S/d``, so that a run's scaled problem does not change with its driving rate except
+    through the local source. (At wall speed 1e-5 the default ``g_min = 1e-7`` is 1e-12 in
+    natural units.)
 
     * ``fluidity_floor`` ``g_min``: the viscosity and stress ratio use
       ``g_eff = g_min + (g + sqrt(g^2 + g_min^2))/2`` so that ``P/g`` stays finite where the
@@ -64,19 +70,27 @@ class Regularization(BaseModel):
       ``H(x) x^2 -> ((x + sqrt(x^2 + w^2))/2)^2`` in the fluidity equation.
     * ``strain_rate_floor``: ``gamma_dot = sqrt(2 D:D + floor^2)``, keeping the derivative
       finite at rest.
+    * ``stress_ratio_cap``: the flow rule uses ``max(g_eff, gamma_dot/mu_cap)`` so that Newton
+      iterates never reach the stress ratios at which the pressure-dependent viscosity makes
+      the momentum balance non-elliptic; inactive (and reported so) at converged states.
 
     Halving or doubling each must not move the results (``tests/test_annular2d.py``).
     """
 
     model_config = _STRICT
-    fluidity_floor: float = Field(1e-12, gt=0, lt=1e-3, description="g_min [sqrt(P_a/rho_s)/d], in (0, 1e-3)")
+    fluidity_floor: float = Field(1e-7, gt=0, le=1e-2, description="g_min d/S (relative to the speed scale S), in (0, 0.01]")
     pressure_floor: float = Field(1e-6, gt=0, lt=1e-1, description="P_min [P_a], in (0, 0.1)")
     smoothing: float = Field(1e-5, gt=0, lt=1e-2, description="smoothing width of |mu - mu_s|, in (0, 0.01)")
-    strain_rate_floor: float = Field(1e-18, gt=0, lt=1e-6, description="gamma_dot floor [sqrt(P_a/rho_s)/d], in (0, 1e-6)")
+    strain_rate_floor: float = Field(1e-13, gt=0, le=1e-4, description="gamma_dot floor d/S (relative to the speed scale S), in (0, 1e-4]")
+    stress_ratio_cap: float = Field(0.6, gt=0.3819, le=5, description="cap on mu = gamma_dot/g in the flow rule, in (0.3819, 5]; must be inactive at converged states")
 
     def scaled(self, factor: float) -> "Regularization":
-        """All regularization widths multiplied by ``factor`` (for independence studies)."""
-        return Regularization(**{k: v * factor for k, v in self.model_dump().items()})
+        """All floors and widths multiplied by ``factor`` (for independence studies).
+
+        The stress-ratio cap is not a width; it is varied separately.
+        """
+        data = {k: v * factor for k, v in self.model_dump().items() if k != "stress_ratio_cap"}
+        return Regularization(**data, stress_ratio_cap=self.stress_ratio_cap)
 
 
 class SolverSettings(BaseModel):

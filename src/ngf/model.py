@@ -38,6 +38,11 @@ def _sqrt(x):
     return np.sqrt(x)
 
 
+def _abs(x):
+    """``|x|`` (NGSolve coefficient functions have no ``__abs__``)."""
+    return _sqrt(x * x) if _is_cf(x) else np.abs(x)
+
+
 def _heaviside(x, value_if_positive, value_otherwise=0.0):
     if _is_cf(x) or _is_cf(value_if_positive):
         import ngsolve
@@ -117,7 +122,7 @@ def local_fluidity(mu, pressure, material: Material = GLASS_BEADS):
 
 def cooperativity_length(mu, material: Material = GLASS_BEADS):
     """``xi = A d / sqrt|mu - mu_s|``: the stress-dependent cooperativity length (in ``d``)."""
-    return material.A / _sqrt(abs(mu - material.mu_s))
+    return material.A / _sqrt(_abs(mu - material.mu_s))
 
 
 def fluidity_source(mu, pressure, material: Material = GLASS_BEADS):
@@ -134,7 +139,7 @@ def fluidity_residual(fluidity, laplacian, mu, pressure, material: Material = GL
     """Strong residual ``A^2 lap g - |mu - mu_s| (g - g_loc)`` (zero for a solution)."""
     return (
         material.A**2 * laplacian
-        - abs(mu - material.mu_s) * fluidity
+        - _abs(mu - material.mu_s) * fluidity
         + fluidity_source(mu, pressure, material)
     )
 

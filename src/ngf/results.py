@@ -45,13 +45,14 @@ class Result:
     data: dict
     profile: dict[str, np.ndarray]
     writers: dict[str, Callable[[Path], None]] = field(default_factory=dict, repr=False)
+    profile_key: str = "profile"
 
     def __getitem__(self, key):
         return self.data[key]
 
     def to_json(self) -> dict:
         out = dict(self.data)
-        out["profile"] = {k: np.asarray(v).tolist() for k, v in self.profile.items()}
+        out[self.profile_key] = {k: _json_list(v) for k, v in self.profile.items()}
         return out
 
     def write(self, out_dir: str | Path, extra: dict[str, Callable[[Path], None]] | None = None) -> Path:
@@ -73,6 +74,11 @@ class Result:
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
         return out_dir
+
+
+def _json_list(values) -> list:
+    """Array to a JSON list; NaN (e.g. a point inside the intruder) becomes null."""
+    return [None if v is None or not np.isfinite(v) else float(v) for v in np.asarray(values, dtype=float)]
 
 
 def atomic_write_text(path: Path, text: str) -> None:
@@ -97,28 +103,34 @@ def write_profile_csv(path: Path, profile: dict[str, np.ndarray]) -> None:
 def read_velocity_profile(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """Read a measured profile: two columns ``(r - R_i)/d, v/(Omega R_i)``.
 
-    Blank lines and lines starting with ``#`` are skipped; one non-numeric first line is
-    taken as a header. Any other malformed line is an InputError naming the line.
+    Blank lines and lines starting with ``#`` are skipped; the first remaining line may be a
+    non-numeric header. Any other malformed line, or a file that is not readable text, is an
+    InputError naming the line or the file.
     """
     path = Path(path)
     if not path.is_file():
         raise InputError("profile", str(path), "an existing CSV file")
-    rows = []
-    with open(path, newline="") as fh:
-        for lineno, row in enumerate(csv.reader(fh), start=1):
-            if not row or not "".join(row).strip() or row[0].lstrip().startswith("#"):
-                continue
-            try:
-                values = [float(c) for c in row]
-            except ValueError:
-                if not rows and lineno == 1:
-                    continue  # header
-                raise InputError(f"{path.name} line {lineno}", ",".join(row), "two numbers") from None
-            if len(values) != 2 or not all(np.isfinite(values)):
-                raise InputError(
-                    f"{path.name} line {lineno}", ",".join(row), "two finite numbers: (r-R_i)/d, v/(Omega R_i)"
-                )
-            rows.append(values)
+    rows, header_seen = [], False
+    try:
+        with open(path, newline="") as fh:
+            for lineno, row in enumerate(csv.reader(fh), start=1):
+                if not row or not "".join(row).strip() or row[0].lstrip().startswith("#"):
+                    continue
+                try:
+                    values = [float(c) for c in row]
+                except ValueError:
+                    if not rows and not header_seen:
+                        header_seen = True
+                        continue  # header: the first line that is neither blank nor a comment
+                    raise InputError(f"{path.name} line {lineno}", ",".join(row), "two numbers") from None
+                if len(values) != 2 or not all(np.isfinite(values)):
+                    raise InputError(
+                        f"{path.name} line {lineno}", ",".join(row), "two finite numbers: (r-R_i)/d, v/(Omega R_i)"
+                    )
+                rows.append(values)
+    except (UnicodeDecodeError, csv.Error, OSError) as exc:
+        reason = type(exc).__name__
+        raise InputError("profile", str(path), f"a readable text CSV file ({reason})") from None
     if len(rows) < 3:
         raise InputError("profile", str(path), "at least 3 data rows of (r-R_i)/d, v/(Omega R_i)")
     data = np.array(rows)

@@ -24,6 +24,7 @@ from ..config import AnnularRun, Regularization
 from ..geometry import annulus_mesh
 from . import forms
 from .continuation import ladder
+from .fields import set_boundary_values
 from .newton import Newton, NewtonRecord
 
 
@@ -161,20 +162,20 @@ def _row_scale(space, pressure_mass: np.ndarray):
 
 def _set_initial_state(state, run: AnnularRun, law: forms.ScaledLaw) -> None:
     """Interpolate the 1D solution: ``u = v(r)/W e_theta``, ``P = 1``, ``G = g(r)/W``."""
-    from ngsolve import BND, BSpline, CoefficientFunction, exp, log, sqrt, x, y
+    from ngsolve import BSpline, CoefficientFunction, exp, sqrt, x, y
 
     geo, W = run.geometry, run.wall_speed
     one_d = solve_axisymmetric(W, run.material, geo.inner_radius, geo.outer_radius)
     r_nodes = np.linspace(geo.inner_radius, geo.outer_radius, 2401)
     knots = [r_nodes[0]] + list(r_nodes) + [r_nodes[-1]]
     u_theta = BSpline(2, knots, list(one_d.velocity(r_nodes) / W))
-    floor = run.regularization.fluidity_floor
+    floor = run.regularization.fluidity_floor * W  # natural units
     log_g = BSpline(2, knots, list(np.log(np.maximum(one_d.fluidity(r_nodes), floor))))
     r = sqrt(x * x + y * y)
     e_theta = CoefficientFunction((-y / r, x / r))
     u, P, G, _ = state.components
     u.Set(u_theta(r) * e_theta)
-    u.Set(e_theta, BND, definedon=state.space.mesh.Boundaries("inner"))
+    set_boundary_values(u, e_theta, "inner")
     P.Set(1.0)
     G.Set(exp(log_g(r)) / W)
     state.components[3].vec[:] = 0.0

@@ -13,7 +13,7 @@ Weak forms, for test functions ``(w, q, phi)`` (normalized units, ``d = rho_s = 
     fluidity        int A^2 grad G . grad phi + |mu - mu_s|_w G phi
                         - pos_w(mu - mu_s)^2 sqrt(P_eff) / (mu b W) phi = 0   (n.grad G = 0)
 
-with ``G_eff = floored(G, g_min/W)``, ``P_eff = floored(P, P_min)``,
+with ``G_eff = floored(G, g_min)`` (floors are relative to ``W``), ``P_eff = floored(P, P_min)``,
 ``mu = gamma_dot(u)/G_eff`` and the smoothings of :class:`ngf.config.Regularization`.
 """
 
@@ -35,29 +35,54 @@ class ScaledLaw:
     material: Material
     regularization: Regularization
     speed_scale: float
+    pressure_coupling: object = 1.0  # beta: the law sees 1 + beta (P - 1); 1 is the model
 
     def effective_fluidity(self, G):
-        return model.floored(G, self.regularization.fluidity_floor / self.speed_scale)
+        """``floored(G, g_min)``; the floor is relative to the speed scale (scaled units)."""
+        return model.floored(G, self.regularization.fluidity_floor)
+
+    def flow_fluidity(self, u, G):
+        """The fluidity in the flow rule: ``max(G_eff, gamma_dot/mu_cap)``.
+
+        The cap bounds the stress ratio ``mu = gamma_dot/g`` of Newton iterates by
+        ``mu_cap``: the momentum balance with the pressure-dependent viscosity ``P/g`` loses
+        ellipticity when ``mu`` is large (``d(P/g)/dP * |D| ~ mu``), and Newton then diverges.
+        Converged states must have ``mu < mu_cap`` everywhere (checked and reported), so that
+        the cap is inactive there and does not change the solution.
+        """
+        from ngsolve import IfPos
+
+        g_eff = self.effective_fluidity(G)
+        gd = self.strain_rate(u)
+        cap = self.regularization.stress_ratio_cap
+        return IfPos(gd - cap * g_eff, gd / cap, g_eff)
 
     def effective_pressure(self, P):
-        return model.floored(P, self.regularization.pressure_floor)
+        """``floored(1 + beta (P - 1), P_min)``; ``beta = 1`` is the model.
+
+        ``beta < 1`` weakens the pressure dependence of viscosity and source: a homotopy from
+        a pressure-insensitive (well-posed, Newtonian-like) problem at ``beta = 0`` to the NGF
+        model at ``beta = 1``, used to start intruder solves.
+        """
+        beta = self.pressure_coupling
+        coupled = P if (isinstance(beta, float) and beta == 1.0) else 1 + beta * (P - 1)
+        return model.floored(coupled, self.regularization.pressure_floor)
 
     def strain_rate(self, u):
         """``gamma_dot(u) = sqrt(2 D(u):D(u) + floor^2)`` in scaled units."""
-        floor = self.regularization.strain_rate_floor / self.speed_scale
-        return model.equivalent_strain_rate(Sym(grad(u)), floor)
+        return model.equivalent_strain_rate(Sym(grad(u)), self.regularization.strain_rate_floor)
 
     def stress_ratio(self, u, G):
-        return model.flow_stress_ratio(self.strain_rate(u), self.effective_fluidity(G))
+        return model.flow_stress_ratio(self.strain_rate(u), self.flow_fluidity(u, G))
 
-    def viscosity(self, P, G):
-        """``P / g`` in units where the velocity is scaled: ``P_eff / G_eff``."""
-        return self.effective_pressure(P) / self.effective_fluidity(G)
+    def viscosity(self, u, P, G):
+        """``P / g`` in units where the velocity is scaled: ``P_eff / g_flow``."""
+        return self.effective_pressure(P) / self.flow_fluidity(u, G)
 
 
 def momentum(law: ScaledLaw, u, P, G, w):
     """``int 2 (P/g) D(u):D(w) - P div(w) dx``: equilibrium ``div sigma = 0``."""
-    return (2 * law.viscosity(P, G) * InnerProduct(Sym(grad(u)), Sym(grad(w))) - P * div(w)) * dx
+    return (2 * law.viscosity(u, P, G) * InnerProduct(Sym(grad(u)), Sym(grad(w))) - P * div(w)) * dx
 
 
 def incompressibility(u, q):

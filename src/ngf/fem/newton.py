@@ -19,6 +19,8 @@ import numpy as np
 from ..config import SolverSettings
 from ..errors import ConvergenceError
 
+_DEBUG = bool(__import__("os").environ.get("NGF_DEBUG_NEWTON"))
+
 
 @dataclass
 class NewtonRecord:
@@ -83,6 +85,13 @@ class Newton:
         return float(np.max(np.abs(r))), float(np.sqrt(np.mean(r * r)))
 
     def solve(self, label: str = "newton", max_iterations: int | None = None, require_convergence: bool = True) -> NewtonRecord:
+        """Iterate in NGSolve's task manager (parallel assembly); see :meth:`_solve`."""
+        from ngsolve import TaskManager
+
+        with TaskManager():
+            return self._solve(label, max_iterations, require_convergence)
+
+    def _solve(self, label: str, max_iterations: int | None, require_convergence: bool) -> NewtonRecord:
         """Iterate to the tolerance; raise ConvergenceError unless it is reached.
 
         With ``require_convergence=False`` at most ``max_iterations`` steps are taken and the
@@ -124,6 +133,8 @@ class Newton:
                 x.data = x_old - alpha * dx
                 if self.admissible(self.x):
                     rho_new, merit_new = self.residual_norms(scale)
+                    if _DEBUG:
+                        self.log(f"  line search alpha={alpha:.3g}: max {rho_new:.3e} merit {merit_new:.3e} (from {merit:.3e})")
                     if merit_new < (1 - 1e-4 * alpha) * merit:
                         break
                 alpha /= 2

@@ -9,7 +9,8 @@ def write_vtu(solution, path: Path) -> None:
     """Write velocity, pressure, fluidity, stress ratio and strain rate to ``path`` (.vtu)."""
     from ngsolve import VTKOutput
 
-    law, W = solution.law, solution.law.speed_scale
+    law = solution.law() if callable(solution.law) else solution.law
+    W = law.speed_scale
     u, P, G = solution.velocity, solution.pressure, solution.scaled_fluidity
     coefs = [W * u, P, W * G, law.stress_ratio(u, G), W * law.strain_rate(u)]
     names = ["velocity", "pressure", "fluidity", "stress_ratio", "strain_rate"]

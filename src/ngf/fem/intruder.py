@@ -1,0 +1,374 @@
+"""Rigid frictionless intruder in the annulus: steady drag and creep, speed or force control.
+
+**Why a steady solve is exact.** The intruder moves along the circle ``|x| = R_i + L``. The
+model has no inertia and no time derivative, and its law is frame-indifferent (``D``, ``P``,
+``mu`` and ``g`` do not change under a superposed rigid rotation). In the frame turning with
+the intruder at ``omega_I = V/(R_i + L)`` the walls turn steadily and the intruder is at rest:
+the problem is steady there, and its solution is the lab-frame solution plus the rigid
+rotation ``-omega_I e_z x``, which changes no strain rate, stress or fluidity. We solve at the
+instant the intruder centre is at ``c = (R_i + L, 0)`` with lab-frame wall velocities; the
+intruder velocity enters only through its normal component, and on the circle the normal
+component of the rotation ``omega_I e_z x`` equals that of the translation ``V e_theta(c)``.
+
+Unknowns (scaled by a speed ``S``: the wall speed in creep, the intruder speed in drag):
+``u = v/S``, ``P``, ``G = g/S``, the outer-wall pressure multiplier, the contact multiplier
+``lam`` (the normal traction on the intruder, P1 on its boundary) and the intruder speed
+``Vs = V/S`` along the load direction ``e_F = -e_theta(c)`` (against the wall's motion). Its
+equation is ``Vs = V/S`` (speed control) or ``-int lam (n.e_F) ds = F`` (force control).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..config import IntruderRun, Regularization
+from ..errors import ConvergenceError
+from ..geometry import intruder_centre, intruder_mesh
+from . import forms
+from .fields import set_boundary_values
+from .newton import Newton, NewtonRecord
+
+U, P_, G_, LAM_P, LAM_C, SPEED = range(6)  # component indices of the state
+
+
+def _block(space, i: int) -> slice:
+    rng = space.Range(i)
+    return slice(rng.start, rng.stop)
+
+
+@dataclass
+class IntruderProblem:
+    """Mesh, spaces, boundary data and the residual form of one intruder configuration."""
+
+    run: IntruderRun
+    speed_scale: float
+    log: object = print
+    mesh: object = None
+    space: object = None
+    state: object = None
+    record: NewtonRecord = field(default_factory=NewtonRecord)
+    timings: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        from ngsolve import CoefficientFunction, GridFunction, H1, NumberSpace, Parameter, VectorH1
+
+        t0 = time.perf_counter()
+        g = self.run.geometry
+        self.filled = self.run.intruder_fluidity == "filled"
+        self.mesh = intruder_mesh(g, self.run.mesh, g.distance, g.diameter, self.run.mesh.intruder_size, self.filled)
+        self.timings["mesh"] = time.perf_counter() - t0
+        m = self.mesh
+        granular = m.Materials("granular")
+        self.space = (
+            VectorH1(m, order=2, dirichlet="inner|outer", definedon=granular)
+            * H1(m, order=1, definedon=granular)
+            * H1(m, order=2)
+            * NumberSpace(m, definedon=m.Boundaries("outer"))
+            * H1(m, order=1, definedon=m.Boundaries("intruder"))
+            * NumberSpace(m, definedon=m.Boundaries("intruder"))
+        )
+        self.state = GridFunction(self.space)
+        self.centre = intruder_centre(g, g.distance)
+        self.load_direction = CoefficientFunction((0.0, -1.0))  # -e_theta at c = (R_c, 0)
+        self.inverse_step = Parameter(0.0)
+        self.pressure_coupling = Parameter(1.0)
+        self.old_fluidity = GridFunction(self.space.components[G_])
+        self.force_control = Parameter(0.0)
+        self.target_force = Parameter(0.0)  # F (natural units, per depth) along e_F
+        self.target_speed = Parameter(0.0)  # V/S along e_F
+        from ngsolve import Integrate
+
+        self.outer_length = Integrate(1, m, definedon=m.Boundaries("outer"))
+        self.intruder_length = Integrate(1, m, definedon=m.Boundaries("intruder"))
+        self._scale_cache = None
+
+    # --- the law and the forms ------------------------------------------------------------
+
+    @property
+    def velocity(self):
+        return self.state.components[U]
+
+    @property
+    def pressure(self):
+        return self.state.components[P_]
+
+    @property
+    def scaled_fluidity(self):
+        return self.state.components[G_]
+
+    def law(self, regularization: Regularization | None = None) -> forms.ScaledLaw:
+        return forms.ScaledLaw(self.run.material, regularization or self.run.regularization, self.speed_scale,
+                               self.pressure_coupling)
+
+    def residual_form(self, regularization: Regularization | None = None, pseudo_time: bool = False):
+        from ngsolve import BilinearForm, ds, specialcf
+
+        law = self.law(regularization)
+        (u, P, G, lp, lam, Vs), (w, q, phi, np_, kappa, zeta) = self.space.TnT()
+        n = specialcf.normal(2)  # points into the granular material on the intruder
+        a = BilinearForm(self.space)
+        a += (forms.momentum(law, u, P, G, w) + forms.incompressibility(u, q)).Compile()
+        a += forms.fluidity(law, u, P, G, phi, region="granular").Compile()
+        if self.filled:
+            a += forms.rigid_fluidity(law, G, phi, region="intruder")
+        if pseudo_time:
+            a += forms.pseudo_time(G, self.old_fluidity, phi, self.inverse_step)
+        a += ((lp * q + (P - 1) * np_) / self.outer_length) * ds("outer")
+        a += forms.frictionless_contact(u, w, lam, kappa, n, Vs, self.load_direction)
+        applied = -lam * (n * self.load_direction)
+        c = self.force_control
+        a += (c * (applied - self.target_force / self.intruder_length)
+              + (1 - c) * (Vs - self.target_speed) / self.intruder_length) * zeta * ds("intruder")
+        return a
+
+    def row_scale(self):
+        """Row divisors: Jacobian diagonal, or test-function integrals for multiplier rows."""
+        import scipy.sparse as sp
+        from ngsolve import H1, LinearForm, ds, dx
+
+        if self._scale_cache is None:
+            m = self.mesh
+            q = H1(m, order=1, definedon=m.Materials("granular")).TestFunction()
+            mass_p = LinearForm(q * dx(definedon=m.Materials("granular"))).Assemble().vec.FV().NumPy().copy()
+            k = H1(m, order=1, definedon=m.Boundaries("intruder")).TestFunction()
+            mass_c = LinearForm(k * ds("intruder")).Assemble().vec.FV().NumPy().copy()
+            self._scale_cache = (mass_p, mass_c)
+        mass_p, mass_c = self._scale_cache
+        ndof, sp_ = self.space.ndof, self.space
+
+        def scale(jacobian):
+            diag = np.abs(sp.csr_matrix(jacobian.CSR(), shape=(ndof, ndof)).diagonal())
+            diag[_block(sp_, P_)] = mass_p
+            diag[_block(sp_, LAM_C)] = mass_c
+            diag[_block(sp_, LAM_P)] = 1.0
+            diag[_block(sp_, SPEED)] = 1.0
+            return np.where(diag > 0, diag, 1.0)
+
+        return scale
+
+    def newton(self, form, settings=None):
+        return Newton(form, self.state, self.space.FreeDofs(), self.row_scale(), settings or self.run.solver,
+                      self.admissible, self.log)
+
+    def admissible(self, state) -> bool:
+        """Finite, and the pressure the law sees positive at every granular vertex."""
+        v = state.vec.FV().NumPy()
+        if not np.all(np.isfinite(v)):
+            return False
+        p = v[_block(self.space, P_)][self._pressure_dofs()]
+        beta = self.pressure_coupling.Get()
+        return bool((1 + beta * (p - 1)).min() > 0)
+
+    def _pressure_dofs(self):
+        if getattr(self, "_pdofs", None) is None:
+            free = np.array(list(self.space.FreeDofs()), dtype=bool)
+            self._pdofs = free[_block(self.space, P_)]
+        return self._pdofs
+
+    # --- controls ---------------------------------------------------------------------------
+
+    def set_speed(self, speed: float) -> None:
+        """Speed control at ``|V|`` = ``speed`` (normalized) along the load direction."""
+        self.force_control.Set(0.0)
+        self.target_speed.Set(speed / self.speed_scale)
+
+    def set_force(self, force_over_PaD: float) -> None:
+        """Force control: ``F/(P_a D)`` along the load direction."""
+        self.force_control.Set(1.0)
+        self.target_force.Set(force_over_PaD * self.run.geometry.diameter)
+
+    # --- initial states ---------------------------------------------------------------------
+
+    def set_wall_velocity(self) -> None:
+        from ngsolve import CoefficientFunction, sqrt, x, y
+
+        r = sqrt(x * x + y * y)
+        e_theta = CoefficientFunction((-y / r, x / r))
+        set_boundary_values(self.state.components[U], (self.run.wall_speed / self.speed_scale) * e_theta, "inner")
+
+    def translation_start(self, decay_length: float = 2.0, stress_ratio: float = 0.385) -> None:
+        """Drag start: the intruder's rigid translation decaying away from it, ``P = 1``, and
+        the fluidity ``gamma_dot/mu_t`` of that velocity (``mu_t`` just above ``mu_s``)."""
+        from ngsolve import IfPos, exp, sqrt, x, y
+
+        cx, cy = self.centre
+        dist = sqrt((x - cx) ** 2 + (y - cy) ** 2) - self.run.geometry.diameter / 2
+        st = self.state
+        speed = self.target_speed.Get()
+        st.components[U].Set(speed * self.load_direction * exp(-IfPos(dist, dist, 0) / decay_length))
+        self.set_wall_velocity()
+        st.components[P_].Set(1.0)
+        st.components[SPEED].vec[:] = speed
+        st.components[G_].Set(self.law().strain_rate(st.components[U]) / stress_ratio)
+
+    # --- solves ---------------------------------------------------------------------------
+
+    def set_scale(self, speed_scale: float) -> None:
+        """Change the speed scale ``S``; the scaled fields stay as they are (the predictor)."""
+        speed = self.target_speed.Get() * self.speed_scale
+        self.speed_scale = speed_scale
+        self.target_speed.Set(speed / speed_scale)
+        self.set_wall_velocity()
+        self._forms = {}
+
+    def form(self, pseudo_time: bool = False):
+        key = (self.speed_scale, pseudo_time)
+        if key not in getattr(self, "_forms", {}):
+            self._forms = {k: v for k, v in getattr(self, "_forms", {}).items() if k[0] == self.speed_scale}
+            self._forms[key] = self.residual_form(pseudo_time=pseudo_time)
+        return self._forms[key]
+
+    def solve_steady(self, label: str = "newton") -> NewtonRecord:
+        """Newton on the steady system from the current state."""
+        rec = self.newton(self.form()).solve(label=label)
+        self.record.merge(rec)
+        return rec
+
+    def solve_pseudo_transient(self, first_step: float = 0.1, max_steps: int = 60, label="ptc") -> NewtonRecord:
+        """Pseudo-transient continuation on the fluidity, then plain Newton.
+
+        One Newton step per pseudo-time step; the step ``dtau`` grows with the ratio of
+        successive residuals (switched evolution relaxation) until it exceeds 1e8, then the
+        steady system is solved by Newton to the tolerance.
+        """
+        total = NewtonRecord()
+        augmented = self.newton(self.form(pseudo_time=True))
+        dtau, prev = first_step, None
+        for _ in range(max_steps):
+            self.old_fluidity.vec.data = self.state.components[G_].vec
+            self.inverse_step.Set(1.0 / dtau)
+            rec = augmented.solve(label=f"{label}[dtau={dtau:.2g}]", max_iterations=1, require_convergence=False)
+            total.merge(rec)
+            rho = rec.residual_history[-1]
+            if prev is not None and np.isfinite(rho):
+                dtau = min(dtau * max(min(prev / rho, 4.0), 0.5), 1e9)
+            prev = rho
+            if dtau >= 1e8:
+                break
+        self.inverse_step.Set(0.0)
+        total.merge(self.newton(self.form()).solve(label=f"{label} newton"))
+        self.record.merge(total)
+        return total
+
+    def cold_drag_solve(self) -> NewtonRecord:
+        """Drag (``Omega = 0``) from nothing: the designed continuation.
+
+        1. translation start (:meth:`translation_start`);
+        2. at pressure coupling ``beta = 0`` (viscosity and source see ``P_a``, not ``P``: a
+           pressure-insensitive nonlocal fluid, well posed), pseudo-transient continuation on
+           the fluidity, then Newton;
+        3. ``beta`` walked from 0 to 1 (the model) with step control.
+
+        Without step 2 the Newton iterates drive the pressure behind the intruder through zero
+        (the Newtonian-like pressure field of a start is far from the frictional one) and the
+        line search stalls; see docs/intruder.md.
+        """
+        from .continuation import follow_path
+
+        self.translation_start()
+        self.pressure_coupling.Set(0.0)
+        total = self.solve_pseudo_transient()
+
+        def at(beta):
+            self.pressure_coupling.Set(beta)
+            return self.newton(self.form()).solve(label=f"beta={beta:.3f}")
+
+        total.merge(follow_path(at, self.state, 0.0, 1.0, first_step=0.25, min_step=1 / 512, log=self.log))
+        self.record.merge(total)
+        return total
+
+    # --- outputs ----------------------------------------------------------------------------
+
+    def forces(self) -> dict[str, float]:
+        """Applied force along the load direction, ``F/(P_a D)``, computed three ways.
+
+        ``multiplier``: ``-int lam (n.e_F) ds`` (the constraint force, the reported value);
+        ``residual``: the momentum residual tested with the lift of ``e_F`` on the intruder
+        (variationally consistent); ``traction``: ``-int (sigma n).e_F ds`` from the fields.
+        """
+        from ngsolve import BND, BilinearForm, GridFunction, Id, Integrate, InnerProduct, Sym, grad, specialcf
+
+        D, m, st = self.run.geometry.diameter, self.mesh, self.state
+        n, e = specialcf.normal(2), self.load_direction
+        gamma = m.Boundaries("intruder")
+        lam = st.components[LAM_C]
+        f_mult = -Integrate(lam * InnerProduct(n, e), m, definedon=gamma)
+        law = self.law()
+        (u, P, G, *_), (w, q, *_) = self.space.TnT()
+        a = BilinearForm(self.space)
+        a += forms.momentum(law, u, P, G, w)
+        res = st.vec.CreateVector()
+        a.Apply(st.vec, res)
+        lift = GridFunction(self.space)
+        lift.components[U].Set(e, BND, definedon=gamma)
+        f_res = float(np.dot(res.FV().NumPy(), lift.vec.FV().NumPy()))
+        uu, PP, GG = st.components[U], st.components[P_], st.components[G_]
+        sigma = -PP * Id(2) + 2 * law.viscosity(uu, PP, GG) * Sym(grad(uu))
+        f_trac = -Integrate(InnerProduct(sigma * n, e), m, definedon=gamma)
+        return {"multiplier": f_mult / D, "residual": f_res / D, "traction": f_trac / D}
+
+    def intruder_speed(self) -> float:
+        """Normalized intruder speed, signed along the wall's direction of motion."""
+        return -float(self.state.components[SPEED].vec[0]) * self.speed_scale
+
+    def fluidity_at_intruder(self) -> float:
+        """Normalized fluidity at the intruder centre (``filled``) or mean on its boundary."""
+        from ngsolve import Integrate
+
+        G = self.state.components[G_]
+        if self.filled:
+            return float(G(self.mesh(*self.centre))) * self.speed_scale
+        mean = Integrate(G, self.mesh, definedon=self.mesh.Boundaries("intruder")) / self.intruder_length
+        return float(mean) * self.speed_scale
+
+    def radial_profile(self, n: int = 401) -> dict[str, np.ndarray]:
+        """Fluidity and ``mu`` on the radial line from the inner wall through the intruder centre."""
+        g = self.run.geometry
+        r = np.linspace(g.inner_radius, g.outer_radius, n)
+        inside = np.abs(r - self.centre[0]) < g.diameter / 2
+        law = self.law()
+        st = self.state
+        pts = self.mesh(r, np.zeros_like(r))
+        fl = np.asarray(st.components[G_](pts)).ravel() * self.speed_scale
+        mu = np.asarray(law.stress_ratio(st.components[U], st.components[G_])(pts)).ravel()
+        mu[inside] = np.nan
+        if not self.filled:
+            fl[inside] = np.nan
+        return {"r_over_d": r, "fluidity": fl, "stress_ratio": mu}
+
+    def extremes(self) -> dict[str, float]:
+        """Largest stress ratio (to show the cap is inactive) and smallest pressure."""
+        from ngsolve import GridFunction, H1
+
+        law = self.law()
+        st = self.state
+        fes = H1(self.mesh, order=2, definedon=self.mesh.Materials("granular"))
+        mu = GridFunction(fes)
+        mu.Set(law.stress_ratio(st.components[U], st.components[G_]))
+        used = np.array(list(fes.FreeDofs()), dtype=bool)
+        p = st.vec.FV().NumPy()[_block(self.space, P_)][self._pressure_dofs()]
+        return {"max_stress_ratio": float(mu.vec.FV().NumPy()[used].max()), "min_pressure": float(p.min())}
+
+
+def walk_speed(problem: IntruderProblem, speed: float, max_decades_per_step: float = 0.5) -> NewtonRecord:
+    """Speed control: continue a converged drag state to ``speed`` in ``log10 V``, adaptively.
+
+    The scaled fields (``u = v/V``, ``G = g/V``) of the last converged speed are the
+    predictor; a failed step is halved.
+    """
+    from .continuation import follow_path
+
+    current = np.log10(problem.target_speed.Get() * problem.speed_scale)
+
+    def at(log_v):
+        v = 10.0**log_v
+        problem.set_scale(v)
+        problem.set_speed(v)
+        return problem.newton(problem.form()).solve(label=f"V={v:.3g}")
+
+    rec = follow_path(at, problem.state, current, np.log10(speed), max_decades_per_step, 1 / 64, problem.log)
+    problem.record.merge(rec)
+    return rec
