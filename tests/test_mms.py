@@ -155,8 +155,9 @@ class _ExplicitLaw:
     Mirrors ``forms.ScaledLaw`` term by term, but from the written definitions:
 
     * ``pos_w(z) = (z + sqrt(z^2 + w^2))/2``; ``floored(z, f) = f + pos_f(z)``;
-    * ``G_eff = floored(G, g_min/W)``, ``P_eff = floored(P, P_min)``;
-    * ``gamma_dot = sqrt(2 D:D + (gdot_min/W)^2)``, ``mu = gamma_dot / G_eff``;
+    * ``G_eff = floored(G, g_min)``, ``P_eff = floored(P, P_min)`` (the floors are relative
+      to the speed scale ``W``: already in scaled units);
+    * ``gamma_dot = sqrt(2 D:D + gdot_min^2)``, ``mu = gamma_dot / G_eff``;
     * ``sigma = -P I + 2 (P_eff/G_eff) D`` (the pressure term uses ``P`` itself);
     * fluidity operator ``-A^2 lap G + sqrt((mu-mu_s)^2 + w^2) G
       - pos_w(mu - mu_s)^2 sqrt(P_eff) / (mu b) / W``.
@@ -171,7 +172,7 @@ class _ExplicitLaw:
         return (z + sqrt(z * z + width * width)) / 2
 
     def g_eff(self, G):
-        f = self.regularization.fluidity_floor / self.speed_scale
+        f = self.regularization.fluidity_floor
         return f + self.pos(G, f)
 
     def p_eff(self, P):
@@ -179,7 +180,7 @@ class _ExplicitLaw:
         return f + self.pos(P, f)
 
     def strain_rate(self, D):
-        floor = self.regularization.strain_rate_floor / self.speed_scale
+        floor = self.regularization.strain_rate_floor
         return sqrt(2 * InnerProduct(D, D) + floor**2)
 
     def stress_ratio(self, D, G):
@@ -334,7 +335,7 @@ def test_explicit_law_matches_ngf_model(speed_scale):
     pts = _sample_points(mesh)
     ours = _ExplicitLaw(MATERIAL, REGULARIZATION, speed_scale)
     law = forms.ScaledLaw(MATERIAL, REGULARIZATION, speed_scale)
-    floor = REGULARIZATION.strain_rate_floor / speed_scale
+    floor = REGULARIZATION.strain_rate_floor
     mu_ngf = model.flow_stress_ratio(
         model.equivalent_strain_rate(D_STAR, floor), law.effective_fluidity(G_STAR)
     )

@@ -182,9 +182,10 @@ COLD_DRAG_SPEED = 1e-2  # drag solves start here (rate-dependent, widely fluidiz
 
 def intruder_run(L: float = 24.0, speed=None, force=None, wall_speed: float = 0.0, mesh: str = "default", **sections):
     """Build a validated :class:`IntruderRun` (``speed`` = ``V sqrt(rho_s/P_a)``, ``force`` = ``F/(P_a D)``)."""
-    from .config import INTRUDER_MESH_PRESETS, IntruderRun
+    from .config import INTRUDER_MESH_PRESETS, INTRUDER_REGULARIZATION, IntruderRun
     from .errors import InputError
 
+    sections["regularization"] = {**INTRUDER_REGULARIZATION.model_dump(), **sections.get("regularization", {})}
     settings = sections.pop("mesh_settings", None)
     if settings is None and mesh not in INTRUDER_MESH_PRESETS:
         raise InputError("mesh", mesh, f"one of {', '.join(INTRUDER_MESH_PRESETS)}")
@@ -233,8 +234,16 @@ def intruder_result(pb) -> Result:
         "factorizations": rec.factorizations, "dofs": pb.space.ndof, "elements": pb.mesh.ne,
         "timings": {**pb.timings, **rec.timings}, "config": run.model_dump(), **provenance(),
     }
-    data["stress_ratio_cap_active"] = bool(data["max_stress_ratio"] > 0.98 * run.regularization.stress_ratio_cap)
-    return Result(data, pb.radial_profile(), {"fields.vtu": lambda path: write_vtu(pb, path)}, profile_key="radial_profile")
+    data["stress_ratio_cap"] = pb.regularization.stress_ratio_cap
+    data["stress_ratio_cap_active"] = pb.cap_active()
+    from .results import write_profile_csv
+
+    near = pb.near_field()
+    writers = {
+        "fields.vtu": lambda path: write_vtu(pb, path),
+        "near_field.csv": lambda path: write_profile_csv(path, near),
+    }
+    return Result(data, pb.radial_profile(), writers, profile_key="radial_profile")
 
 
 def run_intruder(run, log=_stderr) -> Result:

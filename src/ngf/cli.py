@@ -35,6 +35,69 @@ def _annular_parser(sub) -> None:
     _output_args(p)
 
 
+def _intruder_common(p) -> None:
+    p.add_argument("--L", type=float, default=24.0, help="L/d, inner wall to intruder centre (default 24)")
+    p.add_argument("--D", type=float, default=None, help="D/d, intruder diameter (default 2)")
+    p.add_argument("--wall-speed", type=float, default=0.0, help="Omega R_i sqrt(rho_s/P_a), >= 0 (default 0: drag)")
+    p.add_argument("--mesh", default="default", help="mesh preset: coarse (0.23 d at the intruder), default (0.2 d), fine (0.17 d)")
+    p.add_argument("--intruder-size", type=float, default=None, help="override: element size on the intruder [d]")
+    p.add_argument("--intruder-fluidity", choices=("filled", "neumann"), default="filled",
+                   help="fluidity solved inside the disc (paper) or zero flux on its boundary")
+    p.add_argument("--fluidity-floor", type=float, default=None, help="g_min relative to the speed scale")
+    p.add_argument("--smoothing", type=float, default=None, help="width of the |mu-mu_s| smoothing (default 1e-5)")
+    p.add_argument("--max-iterations", type=int, default=None, help="Newton iteration cap per solve (default 30)")
+    _output_args(p)
+
+
+def _intruder_sections(args) -> dict:
+    sections = {
+        "geometry": _given(diameter=args.D),
+        "intruder_fluidity": args.intruder_fluidity,
+        "regularization": _given(fluidity_floor=args.fluidity_floor, smoothing=args.smoothing),
+        "solver": _given(max_iterations=args.max_iterations, progress=not args.quiet),
+    }
+    if args.intruder_size is not None:
+        from .config import INTRUDER_MESH_PRESETS
+
+        base = INTRUDER_MESH_PRESETS.get(args.mesh)
+        if base is None:
+            raise InputError("mesh", args.mesh, f"one of {', '.join(INTRUDER_MESH_PRESETS)}")
+        sections["mesh_settings"] = {**base.model_dump(), "intruder_size": args.intruder_size}
+    return sections
+
+
+def _cmd_intruder(args) -> int:
+    run = api.intruder_run(args.L, args.speed, args.force, args.wall_speed, args.mesh, **_intruder_sections(args))
+    return _solve_and_write(
+        args, api.run_intruder, run, _output_dir(args, "out/intruder"),
+        lambda d: f"F/(P_a D) = {d['force_over_PaD']:.4f}, intruder speed {d['intruder_speed']:.4g}",
+    )
+
+
+def _solve_and_write(args, solve, run, out: Path, headline) -> int:
+    """Run ``solve(run)``, write its Result to ``out``, print one summary line."""
+    log = (lambda m: None) if args.quiet else api._stderr
+    result = solve(run, log=log)
+    result.write(out)
+    d = result.data
+    print(
+        f"converged: {headline(d)}, {d['newton_iterations']} Newton iterations, "
+        f"{d['dofs']} DOFs, {d['timings']['total']:.1f} s -> {out}"
+    )
+    return 0
+
+
+def _cmd_drag_curve(args) -> int:
+    from .studies.drag import drag_study
+
+    run = api.intruder_run(args.L, 1e-2, None, 0.0, args.mesh, **_intruder_sections(args))
+    out = _output_dir(args, "out/drag-curve")
+    log = (lambda m: None) if args.quiet else api._stderr
+    summary = drag_study(run, out, speeds=args.speeds, log=log)
+    print(json.dumps(summary, indent=1))
+    return 0
+
+
 def _output_args(p) -> None:
     p.add_argument("--out", default=None, help="output directory")
     p.add_argument("--overwrite", action="store_true", help="replace results already in --out")
@@ -58,16 +121,10 @@ def _cmd_annular(args) -> int:
 
         sections["mesh_settings"] = {**mesh_preset(args.mesh).model_dump(), **overrides}
     run = api.annular_run(args.wall_speed, args.A, args.dim, args.mesh, **sections)
-    out = _output_dir(args, f"out/annular-{run.dim}d")
-    log = (lambda m: None) if args.quiet else api._stderr
-    result = api.run_annular(run, log=log)
-    result.write(out)
-    d = result.data
-    print(
-        f"converged: mu_w = {d['stress_ratio_wall']:.6f}, {d['newton_iterations']} Newton iterations, "
-        f"{d['dofs']} DOFs, {d['timings']['total']:.1f} s -> {out}"
+    return _solve_and_write(
+        args, api.run_annular, run, _output_dir(args, f"out/annular-{run.dim}d"),
+        lambda d: f"mu_w = {d['stress_ratio_wall']:.6f}",
     )
-    return 0
 
 
 def _cmd_calibrate(args) -> int:
@@ -92,7 +149,7 @@ def _cmd_reproduce(args) -> int:
 
 def _output_dir(args, default: str) -> Path:
     out = Path(args.out or default)
-    if (out / "result.json").exists() or (out / "calibration.json").exists():
+    if any((out / name).exists() for name in ("result.json", "calibration.json", "curve.csv")):
         if not args.overwrite:
             raise InputError("--out", str(out), "a directory without earlier results (or pass --overwrite)")
     return out
@@ -103,6 +160,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"ngf {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     _annular_parser(sub)
+    i = sub.add_parser("intruder", help="rigid frictionless intruder: drag (wall at rest) at a given speed")
+    ctl = i.add_mutually_exclusive_group(required=True)
+    ctl.add_argument("--speed", type=float, help="V sqrt(rho_s/P_a), > 0, against the wall's direction")
+    ctl.add_argument("--force", type=float, help="F/(P_a D), > 0, against the wall's direction")
+    _intruder_common(i)
+    dc = sub.add_parser("drag-curve", help="paper Fig. 2: drag force against speed, wall at rest")
+    dc.add_argument("--speeds", type=float, nargs="+", default=None, help="speeds (default 1e-2 .. 1e-7, two a decade)")
+    _intruder_common(dc)
     c = sub.add_parser("calibrate", help="fit A to a measured velocity profile (1D solver)")
     c.add_argument("profile", help="CSV with columns (r-R_i)/d, v/(Omega R_i)")
     c.add_argument("--wall-speed", type=float, default=1e-5, help="Omega R_i sqrt(rho_s/P_a) of the model")
@@ -118,7 +183,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-COMMANDS = {"annular": _cmd_annular, "calibrate": _cmd_calibrate, "reproduce": _cmd_reproduce}
+COMMANDS = {
+    "annular": _cmd_annular,
+    "calibrate": _cmd_calibrate,
+    "reproduce": _cmd_reproduce,
+    "intruder": _cmd_intruder,
+    "drag-curve": _cmd_drag_curve,
+}
 
 
 _NEGATIVE_NUMBER = re.compile(r"^-(\d|\.\d)")

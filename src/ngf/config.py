@@ -154,6 +154,9 @@ INTRUDER_MESH_PRESETS: dict[str, IntruderMesh] = {
 }
 
 
+INTRUDER_REGULARIZATION = Regularization(fluidity_floor=1e-4, strain_rate_floor=1e-6)
+
+
 class IntruderRun(BaseModel):
     """Intruder drag or creep: speed control (``speed``) or force control (``force``).
 
@@ -173,7 +176,11 @@ class IntruderRun(BaseModel):
     geometry: IntruderGeometry = IntruderGeometry()
     mesh: IntruderMesh = INTRUDER_MESH_PRESETS["default"]
     mesh_preset: str | None = Field("default", description="name of the mesh preset used, if any")
-    regularization: Regularization = Regularization()
+    regularization: Regularization = Field(
+        INTRUDER_REGULARIZATION,
+        description="intruder runs: floors relative to the speed scale (1e-4: the drag force "
+        "changes by 0.1% from 1e-3; cold solves start at 1e-3 and continue down)",
+    )
     solver: SolverSettings = SolverSettings()
 
     @model_validator(mode="after")

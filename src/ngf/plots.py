@@ -39,3 +39,35 @@ def velocity_profile(path: Path, curves: list[tuple[str, np.ndarray, np.ndarray]
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
+
+
+def drag_curve(path: Path, curves, paper_plateau: float, insets: dict, mu_s: float, title: str = ""):
+    """Paper Fig. 2: ``F/(P_a D)`` against ``V sqrt(rho_s/P_a)`` (log x), the paper's plateau
+    dashed; insets: the region ``mu > mu_s`` (black) around the intruder at the given speeds."""
+    fig = plt.figure(figsize=(6.4, 4.4))
+    ax = fig.add_axes([0.12, 0.12, 0.84, 0.8])
+    for label, v, f in curves:
+        order = np.argsort(v)
+        ax.plot(np.asarray(v)[order], np.asarray(f)[order], "o-", ms=4, label=label)
+    ax.axhline(paper_plateau, ls="--", color="k", lw=1, label=f"paper: $F_c/P_aD$ = {paper_plateau}")
+    ax.set_xscale("log")
+    ax.set_xlabel(r"$V\sqrt{\rho_s/P_a}$")
+    ax.set_ylabel(r"$F/(P_a D)$")
+    ax.legend(loc="upper left", fontsize=8)
+    ax.grid(alpha=0.3)
+    for k, (speed, data) in enumerate(sorted(insets.items())):
+        inset = fig.add_axes([0.5 + 0.22 * k, 0.2, 0.2, 0.28])
+        x, y, mu = data["x_over_d"], data["y_over_d"], data["stress_ratio"]
+        n = int(round(np.sqrt(len(x))))
+        M = np.asarray(mu).reshape(n, n)
+        inset.contourf(np.asarray(x).reshape(n, n), np.asarray(y).reshape(n, n), np.where(np.isnan(M), 0, M > mu_s),
+                       levels=[-0.5, 0.5, 1.5], colors=["0.85", "k"])
+        inset.add_patch(plt.Circle((0, 0), 1.0, color="w"))
+        inset.set_aspect("equal")
+        inset.set_xticks([])
+        inset.set_yticks([])
+        inset.set_title(f"V = {speed:g}", fontsize=7)
+    if title:
+        ax.set_title(title, fontsize=9)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)

@@ -75,6 +75,7 @@ class IntruderProblem:
         self.load_direction = CoefficientFunction((0.0, -1.0))  # -e_theta at c = (R_c, 0)
         self.inverse_step = Parameter(0.0)
         self.pressure_coupling = Parameter(1.0)
+        self.regularization = self.run.regularization  # the one in use (continuation may relax it)
         self.old_fluidity = GridFunction(self.space.components[G_])
         self.force_control = Parameter(0.0)
         self.target_force = Parameter(0.0)  # F (natural units, per depth) along e_F
@@ -100,7 +101,7 @@ class IntruderProblem:
         return self.state.components[G_]
 
     def law(self, regularization: Regularization | None = None) -> forms.ScaledLaw:
-        return forms.ScaledLaw(self.run.material, regularization or self.run.regularization, self.speed_scale,
+        return forms.ScaledLaw(self.run.material, regularization or self.regularization, self.speed_scale,
                                self.pressure_coupling)
 
     def residual_form(self, regularization: Regularization | None = None, pseudo_time: bool = False):
@@ -215,11 +216,12 @@ class IntruderProblem:
         self._forms = {}
 
     def form(self, pseudo_time: bool = False):
-        key = (self.speed_scale, pseudo_time)
-        if key not in getattr(self, "_forms", {}):
-            self._forms = {k: v for k, v in getattr(self, "_forms", {}).items() if k[0] == self.speed_scale}
-            self._forms[key] = self.residual_form(pseudo_time=pseudo_time)
-        return self._forms[key]
+        key = (self.speed_scale, pseudo_time, self.regularization)
+        forms_ = getattr(self, "_forms", {})
+        if key not in forms_:
+            self._forms = forms_ = {k: v for k, v in forms_.items() if k[0] == self.speed_scale and k[2] == self.regularization}
+            forms_[key] = self.residual_form(pseudo_time=pseudo_time)
+        return forms_[key]
 
     def solve_steady(self, label: str = "newton") -> NewtonRecord:
         """Newton on the steady system from the current state."""
@@ -237,10 +239,19 @@ class IntruderProblem:
         total = NewtonRecord()
         augmented = self.newton(self.form(pseudo_time=True))
         dtau, prev = first_step, None
+        saved = self.state.vec.CreateVector()
         for _ in range(max_steps):
             self.old_fluidity.vec.data = self.state.components[G_].vec
             self.inverse_step.Set(1.0 / dtau)
-            rec = augmented.solve(label=f"{label}[dtau={dtau:.2g}]", max_iterations=1, require_convergence=False)
+            saved.data = self.state.vec
+            try:
+                rec = augmented.solve(label=f"{label}[dtau={dtau:.2g}]", max_iterations=1, require_convergence=False)
+            except ConvergenceError:
+                self.state.vec.data = saved  # a failed pseudo step is retried four times shorter
+                dtau /= 4
+                if dtau < 1e-6 * first_step:
+                    raise
+                continue
             total.merge(rec)
             rho = rec.residual_history[-1]
             if prev is not None and np.isfinite(rho):
@@ -253,14 +264,18 @@ class IntruderProblem:
         self.record.merge(total)
         return total
 
+    COLD_FLUIDITY_FLOOR = 1e-3  # relative floor of cold solves; lower floors are reached by continuation
+
     def cold_drag_solve(self) -> NewtonRecord:
         """Drag (``Omega = 0``) from nothing: the designed continuation.
 
         1. translation start (:meth:`translation_start`);
         2. at pressure coupling ``beta = 0`` (viscosity and source see ``P_a``, not ``P``: a
-           pressure-insensitive nonlocal fluid, well posed), pseudo-transient continuation on
-           the fluidity, then Newton;
-        3. ``beta`` walked from 0 to 1 (the model) with step control.
+           pressure-insensitive nonlocal fluid, well posed), Newton, or if that fails
+           pseudo-transient continuation on the fluidity, then Newton;
+        3. ``beta`` walked from 0 to 1 (the model) with step control;
+        4. if the run asks for a fluidity floor below 1e-3 (relative), the floor is walked down
+           in ``log10`` with step control (a cold solve at 1e-4 fails in its first steps).
 
         Without step 2 the Newton iterates drive the pressure behind the intruder through zero
         (the Newtonian-like pressure field of a start is far from the frictional one) and the
@@ -268,17 +283,67 @@ class IntruderProblem:
         """
         from .continuation import follow_path
 
+        target = self.run.regularization
+        cold = min(max(target.fluidity_floor, self.COLD_FLUIDITY_FLOOR), 1e-2)
+        self.regularization = target.model_copy(update={"fluidity_floor": cold})
         self.translation_start()
         self.pressure_coupling.Set(0.0)
-        total = self.solve_pseudo_transient()
+        saved = self.state.vec.CreateVector()
+        saved.data = self.state.vec
+        try:  # at beta = 0 plain Newton often suffices; pseudo time is the fallback
+            total = self.newton(self.form()).solve(label="beta=0 newton")
+        except ConvergenceError as exc:
+            self.log(f"plain Newton at beta = 0 failed ({exc}); pseudo-transient continuation")
+            self.state.vec.data = saved
+            total = self.solve_pseudo_transient()
 
         def at(beta):
             self.pressure_coupling.Set(beta)
             return self.newton(self.form()).solve(label=f"beta={beta:.3f}")
 
         total.merge(follow_path(at, self.state, 0.0, 1.0, first_step=0.25, min_step=1 / 512, log=self.log))
+        if target.fluidity_floor < cold:
+
+            def floor_at(log_floor):
+                self.regularization = target.model_copy(update={"fluidity_floor": 10.0**log_floor})
+                return self.newton(self.form()).solve(label=f"g_min={10.0**log_floor:.2g}")
+
+            total.merge(follow_path(floor_at, self.state, np.log10(cold), np.log10(target.fluidity_floor),
+                                    first_step=1.0, min_step=1 / 16, log=self.log))
+        self.regularization = target
+        total.merge(self.release_cap())
         self.record.merge(total)
         return total
+
+    def release_cap(self, growth: float = 1.25, largest: float = 5.0) -> NewtonRecord:
+        """Raise the stress-ratio cap until it is inactive at the converged state, if possible.
+
+        The cap only guards Newton iterates against the non-elliptic range; a converged state
+        where it binds (``max mu >= 0.98 cap``: fast drag, where the local rheology gives large
+        ``mu`` in the low-pressure wake) is re-solved with the cap raised, in steps that shrink
+        on failure. If it cannot be released, the last converged state is kept and results
+        report ``stress_ratio_cap_active = true``: such a state is a solution of the capped
+        model, not of the NGF model, and is labelled so.
+        """
+        total, saved = NewtonRecord(), self.state.vec.CreateVector()
+        while self.cap_active() and growth > 1.02:
+            cap = self.regularization.stress_ratio_cap * growth
+            if cap > largest:
+                break
+            previous = self.regularization
+            saved.data = self.state.vec
+            self.regularization = previous.model_copy(update={"stress_ratio_cap": cap})
+            try:
+                total.merge(self.newton(self.form()).solve(label=f"mu_cap={cap:.3g}"))
+            except ConvergenceError as exc:
+                self.log(f"raising the stress-ratio cap to {cap:.3g} failed ({exc})")
+                self.state.vec.data = saved
+                self.regularization = previous
+                growth = np.sqrt(growth)
+        return total
+
+    def cap_active(self) -> bool:
+        return self.extremes()["max_stress_ratio"] >= 0.98 * self.regularization.stress_ratio_cap
 
     # --- outputs ----------------------------------------------------------------------------
 
@@ -305,10 +370,25 @@ class IntruderProblem:
         lift = GridFunction(self.space)
         lift.components[U].Set(e, BND, definedon=gamma)
         f_res = float(np.dot(res.FV().NumPy(), lift.vec.FV().NumPy()))
-        uu, PP, GG = st.components[U], st.components[P_], st.components[G_]
-        sigma = -PP * Id(2) + 2 * law.viscosity(uu, PP, GG) * Sym(grad(uu))
-        f_trac = -Integrate(InnerProduct(sigma * n, e), m, definedon=gamma)
+        f_trac = self._traction_force(law)
         return {"multiplier": f_mult / D, "residual": f_res / D, "traction": f_trac / D}
+
+    def _traction_force(self, law, points: int = 1440) -> float:
+        """``-int (sigma n).e_F ds`` by the trapezoid rule on the circle, fields evaluated
+        ``1e-3 D/2`` into the granular material: the curved elements approximate the circle
+        only to ~1e-5 d, and a point on the wrong side would see the rigid disc (no stress)."""
+        from ngsolve import Id, Sym, grad
+
+        a = self.run.geometry.diameter / 2
+        theta = np.linspace(0, 2 * np.pi, points, endpoint=False)
+        nx, ny = np.cos(theta), np.sin(theta)
+        cx, cy = self.centre
+        pts = self.mesh(cx + a * (1 + 1e-3) * nx, cy + a * (1 + 1e-3) * ny)
+        u, P, G = self.velocity, self.pressure, self.scaled_fluidity
+        sigma = -P * Id(2) + 2 * law.viscosity(u, P, G) * Sym(grad(u))
+        s = np.asarray(sigma(pts)).reshape(points, 2, 2)
+        traction_y = s[:, 1, 0] * nx + s[:, 1, 1] * ny  # (sigma n) . e_y ; e_F = -e_y
+        return float(np.sum(traction_y) * a * 2 * np.pi / points)
 
     def intruder_speed(self) -> float:
         """Normalized intruder speed, signed along the wall's direction of motion."""
@@ -339,18 +419,40 @@ class IntruderProblem:
             fl[inside] = np.nan
         return {"r_over_d": r, "fluidity": fl, "stress_ratio": mu}
 
-    def extremes(self) -> dict[str, float]:
-        """Largest stress ratio (to show the cap is inactive) and smallest pressure."""
-        from ngsolve import GridFunction, H1
-
+    def near_field(self, half_width: float = 4.0, n: int = 121) -> dict[str, np.ndarray]:
+        """``mu`` on an ``n x n`` grid of the square ``c +- half_width`` (NaN inside the disc)."""
+        cx, cy = self.centre
+        xs = np.linspace(cx - half_width, cx + half_width, n)
+        ys = np.linspace(cy - half_width, cy + half_width, n)
+        X, Y = np.meshgrid(xs, ys)
         law = self.law()
-        st = self.state
-        fes = H1(self.mesh, order=2, definedon=self.mesh.Materials("granular"))
-        mu = GridFunction(fes)
-        mu.Set(law.stress_ratio(st.components[U], st.components[G_]))
-        used = np.array(list(fes.FreeDofs()), dtype=bool)
-        p = st.vec.FV().NumPy()[_block(self.space, P_)][self._pressure_dofs()]
-        return {"max_stress_ratio": float(mu.vec.FV().NumPy()[used].max()), "min_pressure": float(p.min())}
+        mu = np.asarray(law.stress_ratio(self.velocity, self.scaled_fluidity)(self.mesh(X.ravel(), Y.ravel()))).ravel()
+        inside = (X.ravel() - cx) ** 2 + (Y.ravel() - cy) ** 2 < (self.run.geometry.diameter / 2) ** 2
+        mu[inside] = np.nan
+        return {"x_over_d": X.ravel() - cx, "y_over_d": Y.ravel() - cy, "stress_ratio": mu}
+
+    def _sample_points(self) -> np.ndarray:
+        if getattr(self, "_samples", None) is None:
+            m = self.mesh
+            verts = np.array([v.point for v in m.vertices])
+            centres = np.array([np.mean([m[v].point for v in el.vertices], axis=0) for el in m.Elements()])
+            pts = np.vstack([verts, centres])
+            cx, cy = self.centre
+            outside = (pts[:, 0] - cx) ** 2 + (pts[:, 1] - cy) ** 2 > (self.run.geometry.diameter / 2) ** 2 * (1 + 1e-6)
+            self._samples = pts[outside]
+        return self._samples
+
+    def extremes(self) -> dict[str, float]:
+        """Largest stress ratio (to show the cap is inactive) and smallest pressure.
+
+        ``mu`` is sampled at the vertices and element centres of the granular region.
+        """
+        m = self.mesh
+        pts = self._sample_points()
+        law = self.law()
+        mu = np.asarray(law.stress_ratio(self.velocity, self.scaled_fluidity)(m(pts[:, 0], pts[:, 1]))).ravel()
+        p = self.state.vec.FV().NumPy()[_block(self.space, P_)][self._pressure_dofs()]
+        return {"max_stress_ratio": float(np.nanmax(mu)), "min_pressure": float(p.min())}
 
 
 def walk_speed(problem: IntruderProblem, speed: float, max_decades_per_step: float = 0.5) -> NewtonRecord:
@@ -370,5 +472,6 @@ def walk_speed(problem: IntruderProblem, speed: float, max_decades_per_step: flo
         return problem.newton(problem.form()).solve(label=f"V={v:.3g}")
 
     rec = follow_path(at, problem.state, current, np.log10(speed), max_decades_per_step, 1 / 64, problem.log)
+    rec.merge(problem.release_cap())
     problem.record.merge(rec)
     return rec

@@ -1,8 +1,11 @@
 """``ngf reproduce``: rebuild the paper's figures and a report beside the paper's numbers.
 
 Present so far: Fig. S1 (annular shear without intruder: velocity profile, rate independence,
-2D against the 1D solution). The intruder figures (2–5, S2, S3) come with the intruder and
-creep solvers; the report lists them as not yet reproduced rather than leaving them out.
+2D against the 1D solution) and Fig. 2 (drag force against speed with the wall at rest; quick:
+``L/d = 24`` on the coarse mesh, one speed a decade; full: ``L/d`` = 18, 24, 34 on the
+default mesh, two speeds a decade, plus Fig. S2a on the coarse and fine meshes). The creep
+figures (3–5, S2b-c, S3) come with the creep solver; the report lists them as not yet
+reproduced rather than leaving them out.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from .. import plots
 from ..api import annular_run, run_annular
 from ..results import atomic_write_text
 
-PENDING = ["Fig. 2 (drag curve, F_c = 2.91)", "Fig. 3 (creep slope 1.3e-3)", "Fig. 4", "Fig. 5", "Fig. S2", "Fig. S3"]
+PENDING = ["Fig. 3 (creep slope 1.3e-3)", "Fig. 4", "Fig. 5", "Fig. S2b-c", "Fig. S3"]
 
 
 def _case(out: Path, name: str, log, **kwargs):
@@ -58,6 +61,28 @@ def figure_s1(out: Path, full: bool, log) -> dict:
     }
 
 
+def figure_2(out: Path, full: bool, log) -> dict:
+    """Fig. 2 (and S2a in full mode): one drag chain per geometry and mesh, reused if done."""
+    from ..api import intruder_run
+    from .drag import DEFAULT_SPEEDS, drag_study, summarize
+
+    speeds = DEFAULT_SPEEDS if full else [10.0 ** -k for k in range(2, 8)]
+    cases = [(24.0, "coarse")] if not full else [(18.0, "default"), (24.0, "default"), (34.0, "default"), (24.0, "coarse"), (24.0, "fine")]
+    results = {}
+    for L, mesh in cases:
+        case = out / "cases" / f"fig2-L{L:g}-{mesh}"
+        if (case / "summary.json").exists():
+            results[f"L{L:g}-{mesh}"] = summarize(case, speeds, L)
+            continue
+        log(f"reproduce: drag chain L/d = {L:g}, {mesh} mesh")
+        results[f"L{L:g}-{mesh}"] = drag_study(intruder_run(L=L, speed=speeds[0], mesh=mesh), case, speeds, log)
+    first = next(iter(results))
+    import shutil
+
+    shutil.copy(out / "cases" / f"fig2-{first}" / "fig2.png", out / "fig2.png")
+    return results
+
+
 def _report(summary: dict) -> str:
     s1 = summary["fig_s1"]
     lines = [
@@ -80,9 +105,24 @@ def _report(summary: dict) -> str:
         "The paper chose A = 1.8 to match the experiments of Reddy et al. (2011); their data are",
         "not distributed with the paper, so only the model curve is compared here.",
         "",
+        "## Fig. 2: drag force, inner wall at rest",
+        "",
+        "![Fig. 2](fig2.png)",
+        "",
+        "| case | F_c/(P_a D) at the slowest speed | paper | spread for V <= 1e-6 | elements | run time |",
+        "|---|---|---|---|---|---|",
+        *[
+            f"| {k} ({v['intruder_fluidity']}) | {v['critical_force_over_PaD']:.3f} | 2.91 | "
+            f"{'-' if v['plateau_spread'] is None else format(v['plateau_spread'], '.2%')} | {v['elements']} | {v['seconds']:.0f} s |"
+            for k, v in summary["fig_2"].items()
+        ],
+        "",
+        "Why our F_c differs from 2.91: see docs/intruder.md (analysis of mesh, floor, cap and",
+        "intruder-fluidity variant).",
+        "",
         "## Not yet reproduced",
         "",
-        *[f"- {p}: needs the intruder solver (not implemented in this version)" for p in PENDING],
+        *[f"- {p}: needs the creep solver (not implemented in this version)" for p in PENDING],
         "",
     ]
     return "\n".join(lines)
@@ -96,6 +136,8 @@ def reproduce(out: str | Path, full: bool = False, log=print) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     summary = {"mode": "full" if full else "quick", "ngf_version": __version__, "fig_s1": figure_s1(out, full, log)}
+    summary["fig_2"] = figure_2(out, full, log)
+    summary["critical_force_over_PaD"] = next(iter(summary["fig_2"].values()))["critical_force_over_PaD"]
     summary["seconds"] = time.perf_counter() - t0
     summary["not_yet_reproduced"] = PENDING
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))

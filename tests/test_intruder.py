@@ -1,0 +1,136 @@
+"""The intruder engine on a reduced annulus (R_i = 10, R_o = 30, L = 8): fast enough for CI.
+
+The paper-scale checks (plateau, L independence, meshes, regularization) are the study
+``ngf drag-curve``; these tests check the mechanics of the formulation itself.
+"""
+
+import numpy as np
+import pytest
+
+from ngf.api import intruder_run
+from ngf.cli import main
+from ngf.config import IntruderGeometry
+from ngf.errors import InputError
+from ngf.fem.intruder import G_, SPEED, U, IntruderProblem, walk_speed
+
+SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}
+SMALL_MESH = {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}
+
+
+@pytest.fixture(scope="module")
+def drag():
+    """Converged drag at V = 1e-2, walked to 2e-3, 1e-3 and 1e-4.
+
+    Returns the problem (at 1e-4) and, for the force-control check, the 2e-3 state and the
+    1e-3 force with the regularization in use there.
+    """
+    run = intruder_run(L=8.0, speed=1e-2, mesh_settings=SMALL_MESH, **SMALL)
+    pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: None)
+    pb.set_speed(1e-2)
+    pb.cold_drag_solve()
+    walk_speed(pb, 2e-3)
+    state_2e3 = pb.state.vec.CreateVector()
+    state_2e3.data = pb.state.vec
+    walk_speed(pb, 1e-3)
+    at_1e3 = {"force": pb.forces()["multiplier"], "regularization": pb.regularization, "state_2e3": state_2e3}
+    walk_speed(pb, 1e-4)
+    return pb, at_1e3
+
+
+@pytest.mark.parametrize("L", [0.5, 1.5, 2.9, 18.0, 30.0])
+def test_intruder_must_lie_inside_with_a_gap(L):
+    with pytest.raises(ValueError, match="distance"):
+        IntruderGeometry(inner_radius=10, outer_radius=30, distance=L)
+
+
+def test_cli_rejects_intruder_touching_wall(capsys):
+    assert main(["intruder", "--L", "1.5", "--speed", "1e-3", "--out", "/tmp/ngf-never"]) == 2
+    err = capsys.readouterr().err
+    assert "geometry" in err and "Traceback" not in err
+
+
+def test_normal_points_into_the_material(drag):
+    from ngsolve import Integrate, specialcf, x, y
+
+    pb, _ = drag
+    cx, cy = pb.centre
+    n = specialcf.normal(2)
+    radial = Integrate((x - cx) * n[0] + (y - cy) * n[1], pb.mesh, definedon=pb.mesh.Boundaries("intruder"))
+    assert radial > 0.99 * 2 * np.pi  # (x - c).n = +1 all around
+
+
+def test_no_penetration_and_speed_sign(drag):
+    from ngsolve import Integrate, InnerProduct, specialcf
+
+    pb, _ = drag
+    n = specialcf.normal(2)
+    u = pb.velocity
+    gap = Integrate((InnerProduct(u, n) - InnerProduct(pb.load_direction, n)) ** 2, pb.mesh,
+                    definedon=pb.mesh.Boundaries("intruder"))
+    assert np.sqrt(gap / (2 * np.pi)) < 1e-3  # scaled units: the intruder speed is 1
+    assert pb.intruder_speed() == pytest.approx(-1e-4, rel=1e-10)  # against the wall direction
+
+
+def test_force_three_ways_agree(drag):
+    pb, _ = drag
+    f = pb.forces()
+    assert f["multiplier"] > 0
+    assert f["residual"] == pytest.approx(f["multiplier"], rel=1e-8)
+    assert f["traction"] == pytest.approx(f["multiplier"], rel=0.03)
+
+
+def test_converged_state_is_physical(drag):
+    pb, _ = drag
+    ex = pb.extremes()
+    assert ex["min_pressure"] > 0
+    assert ex["max_stress_ratio"] < pb.regularization.stress_ratio_cap * 0.98  # cap inactive
+
+
+@pytest.mark.xfail(strict=True, reason="known open problem (issue 3): force control converges to V = 1.094e-3 "
+                   "with the force of the 1e-3 speed-controlled state, to 1e-9; non-unique steady states "
+                   "or a near-symmetry (u, G) -> (c u, c G) broken only by the local source")
+def test_force_control_returns_the_speed(drag):
+    """Given the force of the speed-controlled run at V = 1e-3, force control started from the
+    2e-3 state comes back to V = 1e-3 (where F depends clearly on V; near the plateau the
+    inverse problem is ill-conditioned by construction)."""
+    pb, at_1e3 = drag
+    converged = pb.state.vec.CreateVector()
+    converged.data = pb.state.vec
+    reg, scale = pb.regularization, pb.speed_scale
+    pb.regularization = at_1e3["regularization"]
+    pb.set_scale(1e-3)
+    pb.state.vec.data = at_1e3["state_2e3"]  # scaled by 2e-3 ...
+    for i in (U, G_, SPEED):  # ... expressed in units of the scale 1e-3
+        pb.state.components[i].vec.data *= 2.0
+    pb.set_force(at_1e3["force"])
+    try:
+        pb.solve_steady(label="force control")
+        assert pb.intruder_speed() == pytest.approx(-1e-3, rel=1e-5)
+        assert pb.forces()["multiplier"] == pytest.approx(at_1e3["force"], rel=1e-9)
+    finally:
+        pb.regularization = reg
+        pb.set_scale(scale)
+        pb.set_speed(1e-4)
+        pb.state.vec.data = converged
+
+
+def test_faster_drag_needs_more_force(drag):
+    pb, _ = drag
+    f_slow = pb.forces()["multiplier"]
+    saved = pb.state.vec.CreateVector()
+    saved.data = pb.state.vec
+    try:
+        walk_speed(pb, 1e-3)
+        assert pb.forces()["multiplier"] > f_slow
+    finally:
+        pb.set_scale(1e-4)
+        pb.set_speed(1e-4)
+        pb.state.vec.data = saved
+
+
+def test_creep_not_yet_available_is_an_input_error():
+    run = intruder_run(L=8.0, force=2.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, **SMALL)
+    from ngf.api import run_intruder
+
+    with pytest.raises(InputError, match="drag only"):
+        run_intruder(run, log=lambda m: None)
