@@ -83,7 +83,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
 from ngsolve import (
     CF,
     H1,
@@ -110,6 +109,7 @@ from ngsolve.meshes import MakeStructured2DMesh
 from ngf import model
 from ngf.config import Regularization, SolverSettings
 from ngf.fem import forms
+from ngf.fem.fields import row_scale
 from ngf.fem.newton import Newton
 from ngf.model import Material
 
@@ -223,15 +223,7 @@ def _square(n: int):
 
 def _row_scale(space, pressure_mass: np.ndarray):
     """|Jacobian diagonal| for velocity and fluidity rows, ``int q_i`` for pressure rows."""
-    p_rows, lam_rows = space.Range(1), space.Range(3)
-
-    def scale(jacobian) -> np.ndarray:
-        diag = np.abs(sp.csr_matrix(jacobian.CSR(), shape=(space.ndof, space.ndof)).diagonal())
-        diag[p_rows.start : p_rows.stop] = pressure_mass
-        diag[lam_rows.start : lam_rows.stop] = 1.0
-        return np.where(diag > 0, diag, 1.0)
-
-    return scale
+    return row_scale(space, {1: pressure_mass, 3: 1.0})
 
 
 def _admissible(state) -> bool:

@@ -65,7 +65,7 @@ class Result:
         out_dir.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=".ngf-tmp-", dir=out_dir))
         try:
-            (tmp / "result.json").write_text(json.dumps(self.to_json(), indent=1))
+            (tmp / "result.json").write_text(json.dumps(self.to_json(), indent=1, default=_json_scalar))
             write_profile_csv(tmp / "profile.csv", self.profile)
             for name, writer in {**self.writers, **(extra or {})}.items():
                 writer(tmp / name)
@@ -74,6 +74,13 @@ class Result:
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
         return out_dir
+
+
+def _json_scalar(value):
+    """NumPy scalars (bool, int, float) to Python ones for ``json.dumps``."""
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"not JSON serializable: {type(value).__name__}")
 
 
 def _json_list(values) -> list:

@@ -24,7 +24,8 @@ from ..config import AnnularRun, Regularization
 from ..geometry import annulus_mesh
 from . import forms
 from .continuation import ladder
-from .fields import set_boundary_values
+from .fields import block, set_boundary_values
+from .fields import row_scale as fields_row_scale
 from .newton import Newton, NewtonRecord
 
 
@@ -115,13 +116,8 @@ def _residual_form(space, law: forms.ScaledLaw, outer_length: float | None = Non
     a = BilinearForm(space)
     a += (forms.momentum(law, u, P, G, w) + forms.incompressibility(u, q)).Compile()
     a += forms.fluidity(law, u, P, G, phi).Compile()
-    a += ((lam * q + (P - 1) * nu) / outer_length) * ds("outer")
+    a += forms.pressure_level(P, q, lam, nu, outer_length)
     return a
-
-
-def _block(space, i: int) -> slice:
-    rng = space.Range(i)
-    return slice(rng.start, rng.stop)
 
 
 def _stokes_start_form(space, law: forms.ScaledLaw, fluidity, outer_length: float):
@@ -140,24 +136,8 @@ def _stokes_start_form(space, law: forms.ScaledLaw, fluidity, outer_length: floa
     a += (2 * viscosity * InnerProduct(Sym(grad(u)), Sym(grad(w))) - P * forms.div(w)) * dx
     a += forms.incompressibility(u, q)
     a += (G - fluidity) * phi * dx
-    a += ((lam * q + (P - 1) * nu) / outer_length) * ds("outer")
+    a += forms.pressure_level(P, q, lam, nu, outer_length)
     return a
-
-
-def _row_scale(space, pressure_mass: np.ndarray):
-    """Row divisors: |Jacobian diagonal| for velocity and fluidity, ``int q_i`` for pressure."""
-    import scipy.sparse as sp
-
-    p_rows = _block(space, 1)
-    multiplier = _block(space, 3)
-
-    def scale(jacobian) -> np.ndarray:
-        diag = np.abs(sp.csr_matrix(jacobian.CSR(), shape=(space.ndof, space.ndof)).diagonal())
-        diag[p_rows] = pressure_mass
-        diag[multiplier] = 1.0
-        return np.where(diag > 0, diag, 1.0)
-
-    return scale
 
 
 def _set_initial_state(state, run: AnnularRun, law: forms.ScaledLaw) -> None:
@@ -182,7 +162,7 @@ def _set_initial_state(state, run: AnnularRun, law: forms.ScaledLaw) -> None:
 
 
 def _pressure_positive(state) -> bool:
-    p = state.vec.FV().NumPy()[_block(state.space, 1)]
+    p = state.vec.FV().NumPy()[block(state.space, 1)]
     return bool(np.all(np.isfinite(state.vec.FV().NumPy())) and p.min() > 0)
 
 
@@ -201,7 +181,7 @@ def solve_annular_2d(run: AnnularRun, log=print) -> AnnularSolution:
 
     q = H1(mesh, order=1).TestFunction()
     pressure_mass = LinearForm(q * dx).Assemble().vec.FV().NumPy().copy()
-    row_scale = _row_scale(space, pressure_mass)
+    row_scale = fields_row_scale(space, {1: pressure_mass, 3: 1.0})  # pressure rows: int q_i
     outer_length = Integrate(1, mesh, definedon=mesh.Boundaries("outer"))
 
     frozen = GridFunction(state.components[2].space)

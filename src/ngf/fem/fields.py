@@ -19,3 +19,30 @@ def set_boundary_values(gf, cf, boundary: str) -> None:
     values, new = gf.vec.FV().NumPy(), tmp.vec.FV().NumPy()
     touched = fixed & (new != 0)
     values[touched] = new[touched]
+
+
+def block(space, i: int) -> slice:
+    """The DOF slice of component ``i`` of a compound space."""
+    rng = space.Range(i)
+    return slice(rng.start, rng.stop)
+
+
+def row_scale(space, fixed: dict):
+    """Row divisors for the scaled Newton residual of a compound ``space``.
+
+    Rows are divided by ``|J_ii|`` (so they read in units of their unknown), except the rows
+    of the components in ``fixed`` (``{component: array or number}``): saddle-point rows
+    (pressure, multipliers) have no diagonal and get the given divisors instead.
+    """
+    import scipy.sparse as sp
+
+    ndof = space.ndof
+    slices = [(block(space, i), value) for i, value in fixed.items()]
+
+    def scale(jacobian) -> np.ndarray:
+        diag = np.abs(sp.csr_matrix(jacobian.CSR(), shape=(ndof, ndof)).diagonal())
+        for rows, value in slices:
+            diag[rows] = value
+        return np.where(diag > 0, diag, 1.0)
+
+    return scale

@@ -131,3 +131,14 @@ def frictionless_contact(u, w, lam, kappa, normal, speed, direction, boundary="i
 
     un = InnerProduct(u, normal)
     return (lam * InnerProduct(w, normal) + kappa * (un - speed * InnerProduct(direction, normal))) * ds(boundary)
+
+
+def pressure_level(P, q, lam, nu, outer_length: float, boundary: str = "outer"):
+    """``mean_outer P = 1`` by a multiplier: ``int (lam q + (P - 1) nu) ds / |outer|``.
+
+    The steady form of "the outer wall confines at ``P_a``": on a no-slip wall
+    ``n.sigma.n = -P``, so its mean normal stress is ``-P_a`` exactly when ``mean P = 1``.
+    """
+    from ngsolve import ds
+
+    return ((lam * q + (P - 1) * nu) / outer_length) * ds(boundary)

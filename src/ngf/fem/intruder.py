@@ -28,15 +28,10 @@ from ..config import IntruderRun, Regularization
 from ..errors import ConvergenceError
 from ..geometry import intruder_centre, intruder_mesh
 from . import forms
-from .fields import set_boundary_values
+from .fields import block, row_scale, set_boundary_values
 from .newton import Newton, NewtonRecord
 
 U, P_, G_, LAM_P, LAM_C, SPEED = range(6)  # component indices of the state
-
-
-def _block(space, i: int) -> slice:
-    rng = space.Range(i)
-    return slice(rng.start, rng.stop)
 
 
 @dataclass
@@ -117,7 +112,7 @@ class IntruderProblem:
             a += forms.rigid_fluidity(law, G, phi, region="intruder")
         if pseudo_time:
             a += forms.pseudo_time(G, self.old_fluidity, phi, self.inverse_step)
-        a += ((lp * q + (P - 1) * np_) / self.outer_length) * ds("outer")
+        a += forms.pressure_level(P, q, lp, np_, self.outer_length)
         a += forms.frictionless_contact(u, w, lam, kappa, n, Vs, self.load_direction)
         applied = -lam * (n * self.load_direction)
         c = self.force_control
@@ -127,7 +122,6 @@ class IntruderProblem:
 
     def row_scale(self):
         """Row divisors: Jacobian diagonal, or test-function integrals for multiplier rows."""
-        import scipy.sparse as sp
         from ngsolve import H1, LinearForm, ds, dx
 
         if self._scale_cache is None:
@@ -138,17 +132,7 @@ class IntruderProblem:
             mass_c = LinearForm(k * ds("intruder")).Assemble().vec.FV().NumPy().copy()
             self._scale_cache = (mass_p, mass_c)
         mass_p, mass_c = self._scale_cache
-        ndof, sp_ = self.space.ndof, self.space
-
-        def scale(jacobian):
-            diag = np.abs(sp.csr_matrix(jacobian.CSR(), shape=(ndof, ndof)).diagonal())
-            diag[_block(sp_, P_)] = mass_p
-            diag[_block(sp_, LAM_C)] = mass_c
-            diag[_block(sp_, LAM_P)] = 1.0
-            diag[_block(sp_, SPEED)] = 1.0
-            return np.where(diag > 0, diag, 1.0)
-
-        return scale
+        return row_scale(self.space, {P_: mass_p, LAM_C: mass_c, LAM_P: 1.0, SPEED: 1.0})
 
     def newton(self, form, settings=None):
         return Newton(form, self.state, self.space.FreeDofs(), self.row_scale(), settings or self.run.solver,
@@ -159,14 +143,14 @@ class IntruderProblem:
         v = state.vec.FV().NumPy()
         if not np.all(np.isfinite(v)):
             return False
-        p = v[_block(self.space, P_)][self._pressure_dofs()]
+        p = v[block(self.space, P_)][self._pressure_dofs()]
         beta = self.pressure_coupling.Get()
         return bool((1 + beta * (p - 1)).min() > 0)
 
     def _pressure_dofs(self):
         if getattr(self, "_pdofs", None) is None:
             free = np.array(list(self.space.FreeDofs()), dtype=bool)
-            self._pdofs = free[_block(self.space, P_)]
+            self._pdofs = free[block(self.space, P_)]
         return self._pdofs
 
     # --- controls ---------------------------------------------------------------------------
@@ -343,7 +327,7 @@ class IntruderProblem:
         return total
 
     def cap_active(self) -> bool:
-        return self.extremes()["max_stress_ratio"] >= 0.98 * self.regularization.stress_ratio_cap
+        return bool(self.extremes()["max_stress_ratio"] >= 0.98 * self.regularization.stress_ratio_cap)
 
     # --- outputs ----------------------------------------------------------------------------
 
@@ -451,7 +435,7 @@ class IntruderProblem:
         pts = self._sample_points()
         law = self.law()
         mu = np.asarray(law.stress_ratio(self.velocity, self.scaled_fluidity)(m(pts[:, 0], pts[:, 1]))).ravel()
-        p = self.state.vec.FV().NumPy()[_block(self.space, P_)][self._pressure_dofs()]
+        p = self.state.vec.FV().NumPy()[block(self.space, P_)][self._pressure_dofs()]
         return {"max_stress_ratio": float(np.nanmax(mu)), "min_pressure": float(p.min())}
 
 
