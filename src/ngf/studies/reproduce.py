@@ -18,6 +18,7 @@ import numpy as np
 
 from .. import plots
 from ..api import annular_run, run_annular
+from ..errors import ConvergenceError
 from ..results import atomic_write_text
 
 PENDING = ["Fig. 3 (creep slope 1.3e-3)", "Fig. 4", "Fig. 5", "Fig. S2b-c", "Fig. S3"]
@@ -117,6 +118,7 @@ def _report(summary: dict) -> str:
             for k, v in summary["fig_2"].items()
         ],
         "",
+        *([f"**Fig. 2 failed:** {summary['fig_2_error']}"] if summary.get("fig_2_error") else []),
         "Why our F_c differs from 2.91: see docs/intruder.md (analysis of mesh, floor, cap and",
         "intruder-fluidity variant).",
         "",
@@ -136,8 +138,13 @@ def reproduce(out: str | Path, full: bool = False, log=print) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     summary = {"mode": "full" if full else "quick", "ngf_version": __version__, "fig_s1": figure_s1(out, full, log)}
-    summary["fig_2"] = figure_2(out, full, log)
-    summary["critical_force_over_PaD"] = next(iter(summary["fig_2"].values()))["critical_force_over_PaD"]
+    try:
+        summary["fig_2"] = figure_2(out, full, log)
+        summary["critical_force_over_PaD"] = next(iter(summary["fig_2"].values()))["critical_force_over_PaD"]
+    except ConvergenceError as exc:  # reported, never replaced by a number
+        log(f"reproduce: Fig. 2 failed: {exc}")
+        summary["fig_2"], summary["fig_2_error"] = {}, str(exc)
+        summary["critical_force_over_PaD"] = None
     summary["seconds"] = time.perf_counter() - t0
     summary["not_yet_reproduced"] = PENDING
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
