@@ -24,8 +24,7 @@ from ..config import AnnularRun, Regularization
 from ..geometry import annulus_mesh
 from . import forms
 from .continuation import ladder
-from .fields import block, set_boundary_values
-from .fields import row_scale as fields_row_scale
+from .fields import block, row_scale, set_boundary_values
 from .newton import Newton, NewtonRecord
 
 
@@ -181,21 +180,21 @@ def solve_annular_2d(run: AnnularRun, log=print) -> AnnularSolution:
 
     q = H1(mesh, order=1).TestFunction()
     pressure_mass = LinearForm(q * dx).Assemble().vec.FV().NumPy().copy()
-    row_scale = fields_row_scale(space, {1: pressure_mass, 3: 1.0})  # pressure rows: int q_i
+    scale_rows = row_scale(space, {1: pressure_mass, 3: 1.0})  # pressure rows: int q_i
     outer_length = Integrate(1, mesh, definedon=mesh.Boundaries("outer"))
 
     frozen = GridFunction(state.components[2].space)
     frozen.vec.data = state.components[2].vec
     start = Newton(
         _stokes_start_form(space, law, frozen, outer_length), state, space.FreeDofs(),
-        row_scale, run.solver, _pressure_positive, log,
+        scale_rows, run.solver, _pressure_positive, log,
     )
     start_record = start.solve(label="stokes start")
 
     def newton_at(regularization: Regularization) -> NewtonRecord:
         step_law = forms.ScaledLaw(run.material, regularization, W)
         form = _residual_form(space, step_law, outer_length)
-        newton = Newton(form, state, space.FreeDofs(), row_scale, run.solver, _pressure_positive, log)
+        newton = Newton(form, state, space.FreeDofs(), scale_rows, run.solver, _pressure_positive, log)
         return newton.solve(label=f"newton[g_min={regularization.fluidity_floor:.1e}]")
 
     record = ladder(

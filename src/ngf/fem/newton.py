@@ -104,6 +104,8 @@ class Newton:
         x_old = x.CreateVector()
         scale = None
         for it in range(cap + 1):
+            if it == cap and not require_convergence:
+                return rec  # the last step's residual is recorded; no need to reassemble
             t0 = time.perf_counter()
             self.form.AssembleLinearization(x)
             rec.timings["assembly"] += time.perf_counter() - t0
