@@ -1,7 +1,7 @@
 """Verification of the 2D annular solver against the 1D axisymmetric solution (SPEC §4).
 
 Measured on the 2-core machine (2026-12-13, wall speed 1e-5): max |v_2D - v_1D|/(Omega R_i)
-over 8 radii = 5.5e-4..7.8e-4 (coarse), 2.4e-4..3.6e-4 (default), 1.2e-4..1.5e-4 (fine);
+on 4 radial lines (0, 0.7, 2, 4 rad) = 5.5e-4..7.8e-4 (coarse), 2.4e-4..3.6e-4 (default), 1.2e-4..1.5e-4 (fine);
 mu_w from the torque 0.38461 (coarse), 0.38488 (default) against 0.38490 (1D).
 """
 
