@@ -235,7 +235,7 @@ def intruder_result(pb) -> Result:
         "timings": {**pb.timings, **rec.timings}, "config": run.model_dump(), **provenance(),
     }
     data["stress_ratio_cap"] = pb.regularization.stress_ratio_cap
-    data["stress_ratio_cap_active"] = pb.cap_active()
+    data["stress_ratio_cap_active"] = pb.cap_active(data["max_stress_ratio"])
     from .results import write_profile_csv
 
     near = pb.near_field()

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..config import IntruderRun, Regularization
+from ..config import IntruderRun
 from ..errors import ConvergenceError
 from ..geometry import intruder_centre, intruder_mesh
 from . import forms
@@ -95,14 +95,14 @@ class IntruderProblem:
     def scaled_fluidity(self):
         return self.state.components[G_]
 
-    def law(self, regularization: Regularization | None = None) -> forms.ScaledLaw:
-        return forms.ScaledLaw(self.run.material, regularization or self.regularization, self.speed_scale,
-                               self.pressure_coupling)
+    def law(self) -> forms.ScaledLaw:
+        """The law with the regularization in use (continuation may have relaxed it)."""
+        return forms.ScaledLaw(self.run.material, self.regularization, self.speed_scale, self.pressure_coupling)
 
-    def residual_form(self, regularization: Regularization | None = None, pseudo_time: bool = False):
+    def residual_form(self, pseudo_time: bool = False):
         from ngsolve import BilinearForm, ds, specialcf
 
-        law = self.law(regularization)
+        law = self.law()
         (u, P, G, lp, lam, Vs), (w, q, phi, np_, kappa, zeta) = self.space.TnT()
         n = specialcf.normal(2)  # points into the granular material on the intruder
         a = BilinearForm(self.space)
@@ -326,8 +326,11 @@ class IntruderProblem:
                 growth = np.sqrt(growth)
         return total
 
-    def cap_active(self) -> bool:
-        return bool(self.extremes()["max_stress_ratio"] >= 0.98 * self.regularization.stress_ratio_cap)
+    def cap_active(self, max_stress_ratio: float | None = None) -> bool:
+        """Whether the stress-ratio cap binds (``max mu >= 0.98 cap``); pass ``max mu`` if known."""
+        if max_stress_ratio is None:
+            max_stress_ratio = self.extremes()["max_stress_ratio"]
+        return bool(max_stress_ratio >= 0.98 * self.regularization.stress_ratio_cap)
 
     # --- outputs ----------------------------------------------------------------------------
 
