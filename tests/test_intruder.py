@@ -86,32 +86,58 @@ def test_converged_state_is_physical(drag):
     assert ex["max_stress_ratio"] < pb.regularization.stress_ratio_cap * 0.98  # cap inactive
 
 
-@pytest.mark.xfail(strict=True, reason="known open problem (issue 3): force control converges to V = 1.094e-3 "
-                   "with the force of the 1e-3 speed-controlled state, to 1e-9; non-unique steady states "
-                   "or a near-symmetry (u, G) -> (c u, c G) broken only by the local source")
-def test_force_control_returns_the_speed(drag):
+def test_force_control_at_its_own_force_keeps_the_speed(drag):
+    """The force equation and the reported force are the same functional: force control at
+    the force of a converged speed-controlled state keeps that state's speed."""
+    from ngf.fem.drag_checks import force_control_check
+
+    pb, _ = drag
+    out = force_control_check(pb, pb.state.vec, pb.speed_scale, steps=1)
+    assert out["returned_speed"] == pytest.approx(1e-4, rel=1e-8)
+    assert pb.force_control.Get() == 0.0 and pb.intruder_speed() == pytest.approx(-1e-4, rel=1e-12)  # restored
+
+
+@pytest.mark.xfail(strict=True, reason="known open problem (issue 3, docs/intruder.md): the discrete drag problem "
+                   "has nearby distinct steady states at the same speed (forces 0.17% apart at 1e-3, differing "
+                   "mostly in the far-field pressure); force control from the 2e-3 state lands on another one")
+def test_force_control_from_a_neighbour_returns_the_speed(drag):
     """Given the force of the speed-controlled run at V = 1e-3, force control started from the
-    2e-3 state comes back to V = 1e-3 (where F depends clearly on V; near the plateau the
-    inverse problem is ill-conditioned by construction)."""
+    2e-3 state comes back to V = 1e-3."""
+    from ngf.fem.drag_checks import trial
+
     pb, at_1e3 = drag
-    converged = pb.state.vec.CreateVector()
-    converged.data = pb.state.vec
-    reg, scale = pb.regularization, pb.speed_scale
-    pb.regularization = at_1e3["regularization"]
-    pb.set_scale(1e-3)
-    pb.state.vec.data = at_1e3["state_2e3"]  # scaled by 2e-3 ...
-    for i in (U, G_, SPEED):  # ... expressed in units of the scale 1e-3
-        pb.state.components[i].vec.data *= 2.0
-    pb.set_force(at_1e3["force"])
-    try:
+    with trial(pb):
+        pb.regularization = at_1e3["regularization"]
+        pb.set_scale(1e-3)
+        pb.state.vec.data = at_1e3["state_2e3"]  # scaled by 2e-3 ...
+        for i in (U, G_, SPEED):  # ... expressed in units of the scale 1e-3
+            pb.state.components[i].vec.data *= 2.0
+        pb.set_force(at_1e3["force"])
         pb.solve_steady(label="force control")
-        assert pb.intruder_speed() == pytest.approx(-1e-3, rel=1e-5)
         assert pb.forces()["multiplier"] == pytest.approx(at_1e3["force"], rel=1e-9)
-    finally:
-        pb.regularization = reg
-        pb.set_scale(scale)
-        pb.set_speed(1e-4)
-        pb.state.vec.data = converged
+        assert pb.intruder_speed() == pytest.approx(-1e-3, rel=1e-2)
+
+
+def test_regularization_does_not_move_the_force(drag):
+    from ngf.fem.drag_checks import regularization_sensitivity
+
+    pb, _ = drag
+    out = regularization_sensitivity(pb)
+    assert abs(out["x0.5"]) < 5e-3 and abs(out["x2"]) < 5e-3
+    assert out["force_over_PaD"] == pytest.approx(pb.forces()["multiplier"], rel=1e-12)  # state restored
+
+
+def test_rough_intruder_brackets_the_force_from_above(drag):
+    from ngf.fem.drag_checks import rough_limit
+
+    pb, _ = drag
+    out = rough_limit(pb)
+    assert out["tangential_slip"] < 1e-3  # the no-slip limit is reached
+    assert out["rough_force_over_PaD"] > 1.02 * out["frictionless_force_over_PaD"]
+    f = out["forces"]  # friction enters the reported force consistently
+    assert f["residual"] == pytest.approx(f["multiplier"], rel=1e-8)
+    assert f["traction"] == pytest.approx(f["multiplier"], rel=0.05)
+    assert pb.friction.Get() == 0.0
 
 
 def test_faster_drag_needs_more_force(drag):

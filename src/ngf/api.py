@@ -255,20 +255,40 @@ def run_intruder(run, log=_stderr) -> Result:
     return res
 
 
-def drag_curve(run, speeds, log=_stderr, on_point=None) -> list[Result]:
-    """Fig. 2: the drag force at each of ``speeds`` (descending order is walked in one chain)."""
+FORCE_CONTROL_CHECK_SPEED = 1e-4  # where F depends clearly on V (the inverse map is conditioned)
+
+
+def drag_curve(run, speeds, log=_stderr, on_point=None, checks: bool = False) -> list[Result]:
+    """Fig. 2: the drag force at each of ``speeds`` (descending order is walked in one chain).
+
+    With ``checks``, results carry ``"checks"``: at the slowest speed the regularization
+    sensitivity (floors and widths x0.5, x2) and the rough-intruder bracket; at
+    ``FORCE_CONTROL_CHECK_SPEED`` (if in ``speeds``) force control started from the previous
+    speed of the chain. Each check restores the converged state before the chain goes on.
+    """
+    from .fem import drag_checks
     from .fem.intruder import walk_speed
 
     speeds = sorted(speeds, reverse=True)
     first = run.model_copy(update={"speed": speeds[0]})
     t0 = time.perf_counter()
     pb = _drag_problem(first, log)
-    results = []
+    results, previous = [], None
     for v in speeds:
         if v != speeds[0]:
+            previous = (pb.state.vec.CreateVector(), pb.speed_scale)
+            previous[0].data = pb.state.vec
             walk_speed(pb, v)
         pb.run = run.model_copy(update={"speed": v})
         res = intruder_result(pb)
+        if checks and previous is not None and np.isclose(v, FORCE_CONTROL_CHECK_SPEED):
+            log(f"check: force control at F({v:g})")
+            res.data["checks"] = {"force_control": drag_checks.force_control_check(pb, *previous)}
+        if checks and v == speeds[-1]:
+            log(f"check: regularization x0.5, x2 and rough intruder at V = {v:g}")
+            res.data["checks"] = {**res.data.get("checks", {}),
+                                  "regularization": drag_checks.regularization_sensitivity(pb),
+                                  "rough_intruder": drag_checks.rough_limit(pb)}
         res.data["timings"]["total"] = time.perf_counter() - t0
         results.append(res)
         if on_point is not None:

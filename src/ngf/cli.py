@@ -93,7 +93,7 @@ def _cmd_drag_curve(args) -> int:
     run = api.intruder_run(args.L, 1e-2, None, 0.0, args.mesh, **_intruder_sections(args))
     out = _output_dir(args, "out/drag-curve")
     log = (lambda m: None) if args.quiet else api._stderr
-    summary = drag_study(run, out, speeds=args.speeds, log=log)
+    summary = drag_study(run, out, speeds=args.speeds, log=log, checks=not args.no_checks)
     print(json.dumps(summary, indent=1))
     return 0
 
@@ -167,6 +167,8 @@ def build_parser() -> argparse.ArgumentParser:
     _intruder_common(i)
     dc = sub.add_parser("drag-curve", help="paper Fig. 2: drag force against speed, wall at rest")
     dc.add_argument("--speeds", type=float, nargs="+", default=None, help="speeds (default 1e-2 .. 1e-7, two a decade)")
+    dc.add_argument("--no-checks", action="store_true",
+                    help="skip the checks (regularization x0.5/x2, rough-intruder bracket, force control)")
     _intruder_common(dc)
     c = sub.add_parser("calibrate", help="fit A to a measured velocity profile (1D solver)")
     c.add_argument("profile", help="CSV with columns (r-R_i)/d, v/(Omega R_i)")

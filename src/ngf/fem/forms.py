@@ -133,6 +133,20 @@ def frictionless_contact(u, w, lam, kappa, normal, speed, direction, boundary="i
     return (lam * InnerProduct(w, normal) + kappa * (un - speed * InnerProduct(direction, normal))) * ds(boundary)
 
 
+def surface_friction(u, w, normal, speed, direction, coefficient, boundary="intruder"):
+    """Navier slip on the intruder: ``int k (s - (s.n) n).w ds`` with the slip ``s = u - speed direction``.
+
+    The tangential traction is ``-k`` times the tangential slip: ``k = 0`` is the frictionless
+    intruder of the paper, ``k -> inf`` a rough (no-slip) one. ngf uses it as a homotopy from
+    the frictionless to the rough limit (docs/intruder.md: bracketing the critical force).
+    """
+    from ngsolve import ds
+
+    slip = u - speed * direction
+    tangential = slip - InnerProduct(slip, normal) * normal
+    return coefficient * InnerProduct(tangential, w) * ds(boundary)
+
+
 def pressure_level(P, q, lam, nu, outer_length: float, boundary: str = "outer"):
     """``mean_outer P = 1`` by a multiplier: ``int (lam q + (P - 1) nu) ds / |outer|``.
 

@@ -72,6 +72,7 @@ class IntruderProblem:
         self.pressure_coupling = Parameter(1.0)
         self.regularization = self.run.regularization  # the one in use (continuation may relax it)
         self.old_fluidity = GridFunction(self.space.components[G_])
+        self.friction = Parameter(0.0)  # Navier slip coefficient k (scaled): 0 = frictionless
         self.force_control = Parameter(0.0)
         self.target_force = Parameter(0.0)  # F (natural units, per depth) along e_F
         self.target_speed = Parameter(0.0)  # V/S along e_F
@@ -114,11 +115,22 @@ class IntruderProblem:
             a += forms.pseudo_time(G, self.old_fluidity, phi, self.inverse_step)
         a += forms.pressure_level(P, q, lp, np_, self.outer_length)
         a += forms.frictionless_contact(u, w, lam, kappa, n, Vs, self.load_direction)
-        applied = -lam * (n * self.load_direction)
+        a += forms.surface_friction(u, w, n, Vs, self.load_direction, self.friction)
+        applied = self.applied_force_density(u, lam, Vs)
         c = self.force_control
         a += (c * (applied - self.target_force / self.intruder_length)
               + (1 - c) * (Vs - self.target_speed) / self.intruder_length) * zeta * ds("intruder")
         return a
+
+    def applied_force_density(self, u, lam, Vs):
+        """Force per length on the intruder along ``e_F`` balancing the material's traction:
+        ``-(lam n + k s_t).e_F`` (normal multiplier plus Navier friction on the slip ``s``)."""
+        from ngsolve import InnerProduct, specialcf
+
+        n, e = specialcf.normal(2), self.load_direction
+        slip = u - Vs * e
+        tangential = slip - InnerProduct(slip, n) * n
+        return -lam * InnerProduct(n, e) - self.friction * InnerProduct(tangential, e)
 
     def row_scale(self):
         """Row divisors: Jacobian diagonal, or test-function integrals for multiplier rows."""
@@ -346,8 +358,8 @@ class IntruderProblem:
         D, m, st = self.run.geometry.diameter, self.mesh, self.state
         n, e = specialcf.normal(2), self.load_direction
         gamma = m.Boundaries("intruder")
-        lam = st.components[LAM_C]
-        f_mult = -Integrate(lam * InnerProduct(n, e), m, definedon=gamma)
+        applied = self.applied_force_density(st.components[U], st.components[LAM_C], st.components[SPEED])
+        f_mult = Integrate(applied, m, definedon=gamma)
         law = self.law()
         (u, P, G, *_), (w, q, *_) = self.space.TnT()
         a = BilinearForm(self.space)

@@ -25,8 +25,11 @@ def point_dir(out: Path, speed: float) -> Path:
     return out / f"V={speed:.3g}"
 
 
-def drag_study(run, out: str | Path, speeds=None, log=print) -> dict:
-    """Run the drag chain for ``run`` (its geometry, mesh, variant) and write the figure."""
+def drag_study(run, out: str | Path, speeds=None, log=print, checks: bool = True) -> dict:
+    """Run the drag chain for ``run`` (its geometry, mesh, variant) and write the figure.
+
+    ``checks``: see :func:`ngf.api.drag_curve`; their outcome is in ``summary.json``.
+    """
     out = Path(out)
     speeds = sorted(speeds or DEFAULT_SPEEDS, reverse=True)
     out.mkdir(parents=True, exist_ok=True)
@@ -35,7 +38,7 @@ def drag_study(run, out: str | Path, speeds=None, log=print) -> dict:
         res.write(point_dir(out, abs(res["intruder_speed"])))
         log(f"drag: V = {abs(res['intruder_speed']):.3g}, F/(P_a D) = {res['force_over_PaD']:.4f}")
 
-    drag_curve(run, speeds, log=log, on_point=save)
+    drag_curve(run, speeds, log=log, on_point=save, checks=checks)
     return summarize(out, speeds, run.geometry.distance)
 
 
@@ -63,6 +66,7 @@ def summarize(out: Path, speeds, L: float) -> dict:
         "elements": rows[0]["elements"],
         "dofs": rows[0]["dofs"],
         "seconds": max(r["timings"]["total"] for r in rows),
+        "checks": {f"V={abs(r['intruder_speed']):.3g}": r["checks"] for r in rows if "checks" in r},
     }
     insets = {}
     for v in (1e-7, 1e-3):
