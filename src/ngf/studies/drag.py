@@ -42,6 +42,16 @@ def drag_study(run, out: str | Path, speeds=None, log=print, checks: bool = True
     return summarize(out, speeds, run.geometry.distance)
 
 
+def insets(out: Path, speeds=(1e-7, 1e-3)) -> dict:
+    """The ``mu`` near-field tables of the Fig. 2 insets that exist in a drag study."""
+    found = {}
+    for v in speeds:
+        d = point_dir(out, v) / "near_field.csv"
+        if d.exists():
+            found[v] = np.genfromtxt(d, delimiter=",", names=True)
+    return found
+
+
 def summarize(out: Path, speeds, L: float) -> dict:
     """Read the point results back, write ``curve.csv`` and ``fig2.png``, return the numbers."""
     rows = [json.loads((point_dir(out, v) / "result.json").read_text()) for v in speeds]
@@ -67,13 +77,67 @@ def summarize(out: Path, speeds, L: float) -> dict:
         "dofs": rows[0]["dofs"],
         "seconds": max(r["timings"]["total"] for r in rows),
         "checks": {f"V={abs(r['intruder_speed']):.3g}": r["checks"] for r in rows if "checks" in r},
+        "speed": table["speed"].tolist(),
+        "force_over_PaD": table["force_over_PaD"].tolist(),
     }
-    insets = {}
-    for v in (1e-7, 1e-3):
-        d = point_dir(out, v) / "near_field.csv"
-        if d.exists():
-            insets[v] = np.genfromtxt(d, delimiter=",", names=True)
     plots.drag_curve(out / "fig2.png", [(f"L/d = {L:g}", table["speed"], table["force_over_PaD"])],
-                     PAPER_CRITICAL_FORCE, insets, rows[0]["config"]["material"]["mu_s"])
+                     PAPER_CRITICAL_FORCE, insets(out), rows[0]["config"]["material"]["mu_s"])
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
     return summary
+
+
+# The issue's acceptance thresholds for Fig. 2 / S2a (relative).
+THRESHOLDS = {"plateau": 0.01, "L_independence": 0.01, "mesh": 0.01, "regularization": 0.005,
+              "force_control": 0.01, "paper_critical_force": 0.03}
+
+
+def _max_relative_difference(a: dict, b: dict, slowest_only: bool = False) -> float:
+    """Largest ``|F_a/F_b - 1|`` over the speeds both curves have (or the slowest one)."""
+    fa = dict(zip(np.round(np.log10(a["speed"]), 6), a["force_over_PaD"]))
+    fb = dict(zip(np.round(np.log10(b["speed"]), 6), b["force_over_PaD"]))
+    common = sorted(set(fa) & set(fb))
+    if slowest_only:
+        common = common[:1]
+    return float(max(abs(fa[k] / fb[k] - 1) for k in common))
+
+
+def acceptance(cases: dict[str, dict], reference: str) -> list[dict]:
+    """The checks of Fig. 2 / S2a against :data:`THRESHOLDS`, one row each (measured, limit, pass).
+
+    ``cases`` maps ``"L<L>-<mesh>"`` to :func:`summarize` outputs; ``reference`` is the case the
+    plateau, regularization and force-control checks are read from (its checks, if run).
+    """
+    ref = cases[reference]
+    rows = []
+
+    def row(name, what, measured, limit_key):
+        limit = THRESHOLDS[limit_key]
+        rows.append({"check": name, "what": what, "measured": measured, "limit": limit,
+                     "pass": None if measured is None else bool(abs(measured) <= limit)})
+
+    row("plateau", f"F(1e-6)/F(1e-7) - 1, {reference}", ref["plateau_spread"], "plateau")
+    mesh = reference.split("-", 1)[1]
+    for k, v in cases.items():
+        if k != reference and k.endswith(f"-{mesh}"):
+            row("L independence", f"max |F/F_ref - 1| over the curve, {k} vs {reference}",
+                _max_relative_difference(v, ref), "L_independence")
+    L = reference.split("-", 1)[0]
+    if f"{L}-coarse" in cases and f"{L}-fine" in cases:
+        row("mesh", f"max |F_coarse/F_fine - 1| over the curve, {L}",
+            _max_relative_difference(cases[f"{L}-coarse"], cases[f"{L}-fine"]), "mesh")
+    checks = {k: c for case in cases.values() for k, c in case.get("checks", {}).items()}
+    reg = next((c["regularization"] for c in checks.values() if "regularization" in c), None)
+    if reg is not None:
+        worst = max((abs(reg[k]) for k in ("x0.5", "x2") if reg.get(k) is not None), default=None)
+        row("regularization", "max |F(x0.5 or x2)/F - 1| at the slowest speed", worst, "regularization")
+    fc = next((c["force_control"] for c in checks.values() if "force_control" in c), None)
+    if fc is not None:
+        row("force control", f"returned speed / {fc['speed']:.3g} - 1 (start {fc['start_speed']:.3g})",
+            fc.get("relative_error"), "force_control")
+    row("F_c vs paper", f"F_c/2.91 - 1, {reference}", ref["critical_force_over_PaD"] / PAPER_CRITICAL_FORCE - 1,
+        "paper_critical_force")
+    rough = next((c["rough_intruder"] for c in checks.values() if "rough_intruder" in c), None)
+    if rough is not None and rough.get("rough_force_over_PaD") is not None:
+        rows.append({"check": "rough intruder (bracket)", "what": "F/(P_a D) with no slip at the slowest speed",
+                     "measured": rough["rough_force_over_PaD"], "limit": None, "pass": None})
+    return rows

@@ -62,30 +62,55 @@ def figure_s1(out: Path, full: bool, log) -> dict:
     }
 
 
+FIG2_FULL_CASES = [(18.0, "default"), (24.0, "default"), (34.0, "default"), (24.0, "coarse"), (24.0, "fine")]
+
+
 def figure_2(out: Path, full: bool, log) -> dict:
-    """Fig. 2 (and S2a in full mode): one drag chain per geometry and mesh, reused if done."""
+    """Fig. 2 and, in full mode, Fig. S2a: one drag chain per geometry and mesh, reused if done.
+
+    Full mode runs the checks (regularization, rough bracket, force control) on the
+    ``L/d = 24`` default-mesh chain and evaluates the acceptance table of
+    :func:`ngf.studies.drag.acceptance`.
+    """
     from ..api import intruder_run
-    from .drag import DEFAULT_SPEEDS, drag_study, summarize
+    from .drag import DEFAULT_SPEEDS, PAPER_CRITICAL_FORCE, acceptance, drag_study, summarize
 
     speeds = DEFAULT_SPEEDS if full else [10.0 ** -k for k in range(2, 8)]
-    cases = [(24.0, "coarse")] if not full else [(18.0, "default"), (24.0, "default"), (34.0, "default"), (24.0, "coarse"), (24.0, "fine")]
+    cases = FIG2_FULL_CASES if full else [(24.0, "coarse")]
+    reference = "L24-default" if full else "L24-coarse"
     results = {}
     for L, mesh in cases:
-        case = out / "cases" / f"fig2-L{L:g}-{mesh}"
+        name = f"L{L:g}-{mesh}"
+        case = out / "cases" / f"fig2-{name}"
         if (case / "summary.json").exists():
-            results[f"L{L:g}-{mesh}"] = summarize(case, speeds, L)
+            results[name] = summarize(case, speeds, L)
             continue
         log(f"reproduce: drag chain L/d = {L:g}, {mesh} mesh")
-        results[f"L{L:g}-{mesh}"] = drag_study(intruder_run(L=L, speed=speeds[0], mesh=mesh), case, speeds, log)
-    first = next(iter(results))
+        run = intruder_run(L=L, speed=speeds[0], mesh=mesh)
+        results[name] = drag_study(run, case, speeds, log, checks=full and name == reference)
     import shutil
 
-    shutil.copy(out / "cases" / f"fig2-{first}" / "fig2.png", out / "fig2.png")
-    return results
+    curves = [(f"L/d = {v['L_over_d']:g}, {k.split('-')[1]}", np.array(v["speed"]), np.array(v["force_over_PaD"]))
+              for k, v in results.items() if k.endswith(reference.split("-")[1])]
+    shutil.copy(out / "cases" / f"fig2-{reference}" / "fig2.png", out / "fig2.png")
+    if len(curves) > 1:  # all L on one figure, insets from the reference case
+        from .drag import insets
+
+        plots.drag_curve(out / "fig2.png", curves, PAPER_CRITICAL_FORCE, insets(out / "cases" / f"fig2-{reference}"),
+                         0.3819, title="Fig. 2: drag, inner wall at rest")
+    meshes = [(f"L/d = 24, {m}", np.array(results[f"L24-{m}"]["speed"]), np.array(results[f"L24-{m}"]["force_over_PaD"]))
+              for m in ("coarse", "default", "fine") if f"L24-{m}" in results]
+    if len(meshes) > 1:
+        plots.drag_curve(out / "fig_s2a.png", meshes, PAPER_CRITICAL_FORCE, {}, 0.3819, title="Fig. S2a: mesh study")
+    return {"cases": results, "acceptance": acceptance(results, reference), "reference": reference}
+
+
+def _fmt(x) -> str:
+    return "-" if x is None else (f"{x:.4g}" if abs(x) >= 0.1 else f"{x:.2e}")
 
 
 def _report(summary: dict) -> str:
-    s1 = summary["fig_s1"]
+    s1, fig2 = summary["fig_s1"], summary["fig_2"]
     lines = [
         "# ngf reproduction of Henann & Kamrin, *mechanically-induced creep*",
         "",
@@ -115,7 +140,18 @@ def _report(summary: dict) -> str:
         *[
             f"| {k} ({v['intruder_fluidity']}) | {v['critical_force_over_PaD']:.3f} | 2.91 | "
             f"{'-' if v['plateau_spread'] is None else format(v['plateau_spread'], '.2%')} | {v['elements']} | {v['seconds']:.0f} s |"
-            for k, v in summary["fig_2"].items()
+            for k, v in fig2.get("cases", {}).items()
+        ],
+        "",
+        *(["![Fig. S2a](fig_s2a.png)", ""] if len(fig2.get("cases", {})) > 1 else []),
+        "Checks (relative; the issue's limits):",
+        "",
+        "| check | measured | limit | pass |",
+        "|---|---|---|---|",
+        *[
+            f"| {r['check']}: {r['what']} | {_fmt(r['measured'])} | {_fmt(r['limit'])} | "
+            f"{'-' if r['pass'] is None else ('yes' if r['pass'] else '**no**')} |"
+            for r in fig2.get("acceptance", [])
         ],
         "",
         *([f"**Fig. 2 failed:** {summary['fig_2_error']}"] if summary.get("fig_2_error") else []),
@@ -140,7 +176,8 @@ def reproduce(out: str | Path, full: bool = False, log=print) -> dict:
     summary = {"mode": "full" if full else "quick", "ngf_version": __version__, "fig_s1": figure_s1(out, full, log)}
     try:
         summary["fig_2"] = figure_2(out, full, log)
-        summary["critical_force_over_PaD"] = next(iter(summary["fig_2"].values()))["critical_force_over_PaD"]
+        fig2 = summary["fig_2"]
+        summary["critical_force_over_PaD"] = fig2["cases"][fig2["reference"]]["critical_force_over_PaD"]
     except ConvergenceError as exc:  # reported, never replaced by a number
         log(f"reproduce: Fig. 2 failed: {exc}")
         summary["fig_2"], summary["fig_2_error"] = {}, str(exc)
