@@ -182,10 +182,11 @@ COLD_DRAG_SPEED = 1e-2  # drag solves start here (rate-dependent, widely fluidiz
 
 def intruder_run(L: float = 24.0, speed=None, force=None, wall_speed: float = 0.0, mesh: str = "default", **sections):
     """Build a validated :class:`IntruderRun` (``speed`` = ``V sqrt(rho_s/P_a)``, ``force`` = ``F/(P_a D)``)."""
-    from .config import INTRUDER_MESH_PRESETS, INTRUDER_REGULARIZATION, IntruderRun
+    from .config import CREEP_REGULARIZATION, INTRUDER_MESH_PRESETS, INTRUDER_REGULARIZATION, IntruderRun
     from .errors import InputError
 
-    sections["regularization"] = {**INTRUDER_REGULARIZATION.model_dump(), **sections.get("regularization", {})}
+    base = INTRUDER_REGULARIZATION if not wall_speed else CREEP_REGULARIZATION
+    sections["regularization"] = {**base.model_dump(), **sections.get("regularization", {})}
     settings = sections.pop("mesh_settings", None)
     if settings is None and mesh not in INTRUDER_MESH_PRESETS:
         raise InputError("mesh", mesh, f"one of {', '.join(INTRUDER_MESH_PRESETS)}")
@@ -198,15 +199,20 @@ def intruder_run(L: float = 24.0, speed=None, force=None, wall_speed: float = 0.
     return validate(IntruderRun, data)
 
 
-def _drag_problem(run, log):
-    """A converged drag (``Omega = 0``, speed control) problem at ``run.speed``."""
+def _intruder_problem(run, log):
+    """A converged intruder problem: drag (``Omega = 0``, speed control) or creep
+    (``Omega > 0``, force control); other combinations are refused with an InputError."""
     from .errors import InputError
     from .fem.intruder import IntruderProblem, walk_speed
 
+    if run.wall_speed > 0 and run.force is not None:
+        pb = IntruderProblem(run, speed_scale=run.wall_speed, log=log)
+        pb.cold_creep_solve(run.force)
+        return pb
     if run.wall_speed != 0 or run.speed is None:
         raise InputError(
             "wall_speed/force", {"wall_speed": run.wall_speed, "force": run.force},
-            "this version solves drag only: wall_speed = 0 with --speed (creep and force control come next)",
+            "drag: wall_speed = 0 with --speed; creep: wall_speed > 0 with --force",
         )
     start = max(run.speed, COLD_DRAG_SPEED)
     pb = IntruderProblem(run, speed_scale=start, log=log)
@@ -247,9 +253,9 @@ def intruder_result(pb) -> Result:
 
 
 def run_intruder(run, log=_stderr) -> Result:
-    """Solve one intruder case (drag with ``Omega = 0`` under speed control in this version)."""
+    """Solve one intruder case: drag (``Omega = 0``, speed) or creep (``Omega > 0``, force)."""
     t0 = time.perf_counter()
-    pb = _drag_problem(run, log)
+    pb = _intruder_problem(run, log)
     res = intruder_result(pb)
     res.data["timings"]["total"] = time.perf_counter() - t0
     return res
@@ -272,7 +278,7 @@ def drag_curve(run, speeds, log=_stderr, on_point=None, checks: bool = False) ->
     speeds = sorted(speeds, reverse=True)
     first = run.model_copy(update={"speed": speeds[0]})
     t0 = time.perf_counter()
-    pb = _drag_problem(first, log)
+    pb = _intruder_problem(first, log)
     results, previous = [], None
     for v in speeds:
         if v != speeds[0]:

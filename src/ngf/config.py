@@ -155,6 +155,9 @@ INTRUDER_MESH_PRESETS: dict[str, IntruderMesh] = {
 
 
 INTRUDER_REGULARIZATION = Regularization(fluidity_floor=1e-4, strain_rate_floor=1e-6)
+# Creep (inner wall turning, floors relative to the wall speed): the fluidity is positive
+# everywhere (1D: g/W = 4e-3 at L = 24, 2e-7 at 60 d from the wall), so the annular floors.
+CREEP_REGULARIZATION = Regularization()
 
 
 class IntruderRun(BaseModel):

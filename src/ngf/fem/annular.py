@@ -19,13 +19,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..axisym import solve_axisymmetric
 from ..config import AnnularRun, Regularization
 from ..geometry import annulus_mesh
 from . import forms
 from .continuation import ladder
 from .fields import block, row_scale, set_boundary_values
 from .newton import Newton, NewtonRecord
+from .starts import axisymmetric_fields
 
 
 @dataclass
@@ -127,36 +127,28 @@ def _stokes_start_form(space, law: forms.ScaledLaw, fluidity, outer_length: floa
     is not (its ``mu`` errors are amplified by the source ``(mu - mu_s)^2 / W``). The
     fluidity rows just hold ``G = fluidity``.
     """
-    from ngsolve import BilinearForm, InnerProduct, Sym, ds, dx, grad
+    from ngsolve import BilinearForm
 
     (u, P, G, lam), (w, q, phi, nu) = space.TnT()
-    viscosity = 1 / law.effective_fluidity(fluidity)
     a = BilinearForm(space)
-    a += (2 * viscosity * InnerProduct(Sym(grad(u)), Sym(grad(w))) - P * forms.div(w)) * dx
-    a += forms.incompressibility(u, q)
-    a += (G - fluidity) * phi * dx
+    a += forms.frozen_momentum(law, u, P, fluidity, w) + forms.incompressibility(u, q)
+    a += forms.hold(G, fluidity, phi)
     a += forms.pressure_level(P, q, lam, nu, outer_length)
     return a
 
 
 def _set_initial_state(state, run: AnnularRun, law: forms.ScaledLaw) -> None:
     """Interpolate the 1D solution: ``u = v(r)/W e_theta``, ``P = 1``, ``G = g(r)/W``."""
-    from ngsolve import BSpline, CoefficientFunction, exp, sqrt, x, y
+    from ngsolve import CoefficientFunction, sqrt, x, y
 
-    geo, W = run.geometry, run.wall_speed
-    one_d = solve_axisymmetric(W, run.material, geo.inner_radius, geo.outer_radius)
-    r_nodes = np.linspace(geo.inner_radius, geo.outer_radius, 2401)
-    knots = [r_nodes[0]] + list(r_nodes) + [r_nodes[-1]]
-    u_theta = BSpline(2, knots, list(one_d.velocity(r_nodes) / W))
-    floor = run.regularization.fluidity_floor * W  # natural units
-    log_g = BSpline(2, knots, list(np.log(np.maximum(one_d.fluidity(r_nodes), floor))))
+    velocity, fluidity, _ = axisymmetric_fields(run.geometry, run.material, run.wall_speed,
+                                                run.regularization.fluidity_floor)
     r = sqrt(x * x + y * y)
-    e_theta = CoefficientFunction((-y / r, x / r))
     u, P, G, _ = state.components
-    u.Set(u_theta(r) * e_theta)
-    set_boundary_values(u, e_theta, "inner")
+    u.Set(velocity)
+    set_boundary_values(u, CoefficientFunction((-y / r, x / r)), "inner")
     P.Set(1.0)
-    G.Set(exp(log_g(r)) / W)
+    G.Set(fluidity)
     state.components[3].vec[:] = 0.0
 
 

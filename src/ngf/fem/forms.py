@@ -85,6 +85,19 @@ def momentum(law: ScaledLaw, u, P, G, w):
     return (2 * law.viscosity(u, P, G) * InnerProduct(Sym(grad(u)), Sym(grad(w))) - P * div(w)) * dx
 
 
+def frozen_momentum(law: ScaledLaw, u, P, fluidity, w):
+    """``int 2 D(u):D(w)/G_eff - P div(w) dx`` with a frozen fluidity: the linear Stokes
+    problem whose solution starts a Newton solve in equilibrium with that fluidity (an
+    interpolated velocity is not: its ``mu`` errors are amplified by the local source)."""
+    viscosity = 1 / law.effective_fluidity(fluidity)
+    return (2 * viscosity * InnerProduct(Sym(grad(u)), Sym(grad(w))) - P * div(w)) * dx
+
+
+def hold(G, fluidity, phi, region=None):
+    """``int (G - fluidity) phi dx``: the fluidity rows of a start problem keep ``G`` fixed."""
+    return (G - fluidity) * phi * dx(definedon=region)
+
+
 def incompressibility(u, q):
     """``-int div(u) q dx``: ``div v = 0``."""
     return -div(u) * q * dx

@@ -100,17 +100,23 @@ class IntruderProblem:
         """The law with the regularization in use (continuation may have relaxed it)."""
         return forms.ScaledLaw(self.run.material, self.regularization, self.speed_scale, self.pressure_coupling)
 
-    def residual_form(self, pseudo_time: bool = False):
+    def residual_form(self, pseudo_time: bool = False, frozen=None):
+        """The steady residual; with ``frozen`` (a fluidity GridFunction) the linear start
+        problem instead: Stokes with the viscosity ``1/G_eff`` of ``frozen``, ``G = frozen``."""
         from ngsolve import BilinearForm, ds, specialcf
 
         law = self.law()
         (u, P, G, lp, lam, Vs), (w, q, phi, np_, kappa, zeta) = self.space.TnT()
         n = specialcf.normal(2)  # points into the granular material on the intruder
         a = BilinearForm(self.space)
-        a += (forms.momentum(law, u, P, G, w) + forms.incompressibility(u, q)).Compile()
-        a += forms.fluidity(law, u, P, G, phi, region="granular").Compile()
-        if self.filled:
-            a += forms.rigid_fluidity(law, G, phi, region="intruder")
+        if frozen is not None:
+            a += forms.frozen_momentum(law, u, P, frozen, w) + forms.incompressibility(u, q)
+            a += forms.hold(G, frozen, phi)
+        else:
+            a += (forms.momentum(law, u, P, G, w) + forms.incompressibility(u, q)).Compile()
+            a += forms.fluidity(law, u, P, G, phi, region="granular").Compile()
+            if self.filled:
+                a += forms.rigid_fluidity(law, G, phi, region="intruder")
         if pseudo_time:
             a += forms.pseudo_time(G, self.old_fluidity, phi, self.inverse_step)
         a += forms.pressure_level(P, q, lp, np_, self.outer_length)
@@ -200,6 +206,23 @@ class IntruderProblem:
         st.components[P_].Set(1.0)
         st.components[SPEED].vec[:] = speed
         st.components[G_].Set(self.law().strain_rate(st.components[U]) / stress_ratio)
+
+    def creep_start(self) -> None:
+        """Creep start (``Omega > 0``, scale ``S = W``): the 1D annular solution interpolated
+        (velocity, ``P = 1``, fluidity, also inside a filled disc), the intruder moving with
+        the background flow at its centre."""
+        from .starts import axisymmetric_fields
+
+        geo = self.run.geometry
+        velocity, fluidity, one_d = axisymmetric_fields(geo, self.run.material, self.run.wall_speed,
+                                                        self.regularization.fluidity_floor)
+        st = self.state
+        st.components[U].Set(velocity)
+        self.set_wall_velocity()
+        st.components[P_].Set(1.0)
+        st.components[G_].Set(fluidity)
+        background = one_d.velocity(self.centre[0]) / self.speed_scale  # along +e_theta = -e_F
+        st.components[SPEED].vec[:] = -background
 
     # --- solves ---------------------------------------------------------------------------
 
@@ -308,6 +331,30 @@ class IntruderProblem:
                                     first_step=1.0, min_step=1 / 16, log=self.log))
         self.regularization = target
         total.merge(self.release_cap())
+        self.record.merge(total)
+        return total
+
+    def cold_creep_solve(self, force_over_PaD: float, first_step: float = 0.25) -> NewtonRecord:
+        """Creep (``Omega > 0``, force control) from the intruder-free state: the designed path.
+
+        1. :meth:`creep_start` (the 1D annular solution, intruder carried by the flow);
+        2. the linear Stokes problem with that fluidity frozen (a velocity in equilibrium
+           with it; the interpolated one is not), intruder force-free;
+        3. Newton at ``F = 0`` (the intruder moves with the sheared material);
+        4. the force raised to ``force_over_PaD`` in ``F/(P_a D)`` steps of at most
+           ``first_step``, halved on failure, each from the last converged state.
+
+        With the wall turning, the fluidity is positive everywhere (no floor region), and
+        every state on the path is a steady creep state.
+        """
+        from ngsolve import GridFunction
+
+        self.creep_start()
+        self.set_force(0.0)
+        frozen = GridFunction(self.space.components[G_])
+        frozen.vec.data = self.state.components[G_].vec
+        total = self.newton(self.residual_form(frozen=frozen)).solve(label="stokes start")
+        total.merge(walk_force(self, force_over_PaD, first_step))
         self.record.merge(total)
         return total
 
@@ -452,6 +499,24 @@ class IntruderProblem:
         mu = np.asarray(law.stress_ratio(self.velocity, self.scaled_fluidity)(m(pts[:, 0], pts[:, 1]))).ravel()
         p = self.state.vec.FV().NumPy()[block(self.space, P_)][self._pressure_dofs()]
         return {"max_stress_ratio": float(np.nanmax(mu)), "min_pressure": float(p.min())}
+
+
+def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: float = 0.25) -> NewtonRecord:
+    """Force control: continue the current state to ``F/(P_a D)`` = ``force_over_PaD``.
+
+    Starts with a solve at the present target force; steps are at most ``first_step`` in
+    ``F/(P_a D)``, halved on failure down to 1/64 of it.
+    """
+    from .continuation import follow_path
+
+    D = problem.run.geometry.diameter
+    current = problem.target_force.Get() / D if problem.force_control.Get() else 0.0
+
+    def at(force):
+        problem.set_force(force)
+        return problem.newton(problem.form()).solve(label=f"F/(P_a D)={force:.4g}")
+
+    return follow_path(at, problem.state, current, force_over_PaD, first_step, first_step / 64, problem.log)
 
 
 def walk_speed(problem: IntruderProblem, speed: float, max_decades_per_step: float = 0.5) -> NewtonRecord:

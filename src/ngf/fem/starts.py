@@ -1,0 +1,32 @@
+"""Initial states shared by the 2D solvers: the 1D axisymmetric solution as fields.
+
+The 1D solution (:mod:`ngf.axisym`) of annular shear at wall speed ``W`` is exact to
+discretization; interpolated onto any 2D mesh of the annulus (with or without the intruder
+hole) it gives the velocity ``u = v(r)/W e_theta`` and the fluidity ``G = g(r)/W`` (scaled by
+``W``), the starting point of every solve with the inner wall turning.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..axisym import solve_axisymmetric
+
+
+def axisymmetric_fields(geometry, material, wall_speed: float, fluidity_floor: float, nodes: int = 2401):
+    """``(u, G, one_d)``: NGSolve coefficient functions of the scaled 1D solution, and the solution.
+
+    ``G`` is interpolated in ``log g`` (it spans ten decades), bounded below by the floor
+    ``fluidity_floor`` (relative to ``W``).
+    """
+    from ngsolve import BSpline, CoefficientFunction, exp, sqrt, x, y
+
+    W = wall_speed
+    one_d = solve_axisymmetric(W, material, geometry.inner_radius, geometry.outer_radius)
+    r_nodes = np.linspace(geometry.inner_radius, geometry.outer_radius, nodes)
+    knots = [r_nodes[0]] + list(r_nodes) + [r_nodes[-1]]
+    u_theta = BSpline(2, knots, list(one_d.velocity(r_nodes) / W))
+    log_g = BSpline(2, knots, list(np.log(np.maximum(one_d.fluidity(r_nodes), fluidity_floor * W))))
+    r = sqrt(x * x + y * y)
+    e_theta = CoefficientFunction((-y / r, x / r))
+    return u_theta(r) * e_theta, exp(log_g(r)) / W, one_d

@@ -1,0 +1,77 @@
+"""Creep (inner wall turning, force control) on the reduced annulus of test_intruder.py.
+
+R_i = 10, R_o = 30, L = 8, intruder 0.3 d: the paper-scale creep figures are studies; these
+tests check the path (1D start, Stokes start, force ladder) and the physics it must show.
+"""
+
+import numpy as np
+import pytest
+
+from ngf.api import intruder_run
+from ngf.fem.drag_checks import trial
+from ngf.fem.intruder import IntruderProblem, walk_force
+
+SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}
+SMALL_MESH = {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}
+FORCES = (0.0, 1.5, 2.0)
+
+
+def creep_ladder(wall_speed, forces=FORCES):
+    run = intruder_run(L=8.0, force=1.0, wall_speed=wall_speed, mesh_settings=SMALL_MESH, **SMALL)
+    pb = IntruderProblem(run, speed_scale=wall_speed, log=lambda m: None)
+    pb.cold_creep_solve(0.0)
+    speeds = {0.0: pb.intruder_speed()}
+    for f in forces[1:]:
+        walk_force(pb, f)
+        speeds[f] = pb.intruder_speed()
+    return pb, speeds
+
+
+@pytest.fixture(scope="module")
+def creep():
+    return creep_ladder(1e-5)
+
+
+def test_force_free_intruder_is_carried_by_the_flow(creep):
+    from ngf.axisym import solve_axisymmetric
+    from ngf.model import Material
+
+    pb, v = creep
+    background = solve_axisymmetric(1e-5, Material(), 10.0, 30.0).velocity(18.0)
+    assert 0.5 * background < v[0.0] < background  # along the wall, slowed by the rigid disc
+
+
+def test_creep_is_along_the_force_and_faster_than_linear(creep):
+    _, v = creep
+    assert v[1.5] < 0 and v[2.0] < 0  # against the wall's motion
+    assert abs(v[2.0]) / abs(v[1.5]) > 2.0 / 1.5 * 1.5  # measured 5.0 at 1e-5
+
+
+def test_creep_force_three_ways(creep):
+    pb, _ = creep
+    f = pb.forces()
+    assert f["multiplier"] == pytest.approx(2.0, rel=1e-10)
+    assert f["residual"] == pytest.approx(2.0, rel=1e-8)
+    assert f["traction"] == pytest.approx(2.0, rel=0.03)
+
+
+def test_speed_control_at_a_creep_speed_gives_its_force(creep):
+    """The inverse map in creep: speed control at V(1.5), started from the F = 2 state."""
+    pb, v = creep
+    with trial(pb):
+        pb.set_speed(-v[1.5])  # magnitude along the load direction
+        pb.solve_steady(label="speed control")
+        assert pb.forces()["multiplier"] == pytest.approx(1.5, rel=1e-6)
+
+
+def test_creep_speed_is_rate_independent(creep):
+    """``V_c/(Omega R_i)`` at wall speeds 1e-5 and 1e-6 agree within 5% (paper Fig. 3).
+
+    Measured at F = 1.5: -0.02975 (1e-4), -0.03228 (1e-5), -0.03344 (1e-6): the approach to
+    rate independence is ~W^(1/3) (successive differences in the ratio 10^(1/3)), as for the
+    wall stress ratio in annular shear.
+    """
+    _, v = creep
+    _, slow = creep_ladder(1e-6, forces=FORCES[:2])
+    ratio = (slow[1.5] / 1e-6) / (v[1.5] / 1e-5)
+    assert ratio == pytest.approx(1.0, abs=0.05)
