@@ -160,7 +160,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"ngf {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     _annular_parser(sub)
-    i = sub.add_parser("intruder", help="rigid frictionless intruder: drag (wall at rest) at a given speed")
+    i = sub.add_parser("intruder", help="rigid frictionless intruder: drag (--speed, wall at rest) or creep (--force, wall turning)")
     ctl = i.add_mutually_exclusive_group(required=True)
     ctl.add_argument("--speed", type=float, help="V sqrt(rho_s/P_a), > 0, against the wall's direction")
     ctl.add_argument("--force", type=float, help="F/(P_a D), > 0, against the wall's direction")

@@ -334,7 +334,7 @@ class IntruderProblem:
         self.record.merge(total)
         return total
 
-    def cold_creep_solve(self, force_over_PaD: float, first_step: float = 0.25) -> NewtonRecord:
+    def cold_creep_solve(self, force_over_PaD: float, first_step: float = 0.5) -> NewtonRecord:
         """Creep (``Omega > 0``, force control) from the intruder-free state: the designed path.
 
         1. :meth:`creep_start` (the 1D annular solution, intruder carried by the flow);
@@ -501,7 +501,7 @@ class IntruderProblem:
         return {"max_stress_ratio": float(np.nanmax(mu)), "min_pressure": float(p.min())}
 
 
-def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: float = 0.25) -> NewtonRecord:
+def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: float = 0.5) -> NewtonRecord:
     """Force control: continue the current state to ``F/(P_a D)`` = ``force_over_PaD``.
 
     Starts with a solve at the present target force; steps are at most ``first_step`` in
