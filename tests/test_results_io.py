@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 
 from ngf.results import Result, write_profile_csv
 from ngf.studies.drag import point_dir, summarize
@@ -54,3 +55,30 @@ def test_drag_summary_reads_results_back(tmp_path):
     rows = np.genfromtxt(tmp_path / "curve.csv", delimiter=",", names=True)
     assert np.allclose(rows["force_over_PaD"], forces)
     assert (tmp_path / "fig2.png").stat().st_size > 10_000
+
+
+def _curve(forces, speeds=(1e-3, 1e-5, 1e-6, 1e-7), **extra):
+    f = list(forces)
+    return {"speed": list(speeds), "force_over_PaD": f, "critical_force_over_PaD": f[-1],
+            "plateau_spread": abs(f[-2] - f[-1]) / f[-1], **extra}
+
+
+def test_acceptance_table_measures_each_check():
+    from ngf.studies.drag import acceptance
+
+    checks = {"V=1e-07": {"regularization": {"force_over_PaD": 2.9, "x0.5": -0.004, "x2": 0.006}},
+              "V=0.0001": {"force_control": {"speed": 1e-4, "start_speed": 3e-4, "relative_error": 2e-3}}}
+    cases = {
+        "L24-default": _curve([3.3, 2.95, 2.92, 2.91], checks=checks),
+        "L18-default": _curve([3.3, 2.95, 2.92, 2.95]),  # 1.4 % off at the slowest speed
+        "L24-coarse": _curve([3.3, 2.95, 2.92, 2.90]),
+        "L24-fine": _curve([3.3, 2.95, 2.92, 2.91]),
+    }
+    rows = {r["check"] + r["what"][:20]: r for r in acceptance(cases, "L24-default")}
+    by = {r["check"]: r for r in rows.values()}
+    assert by["plateau"]["measured"] == pytest.approx(0.01 / 2.91) and by["plateau"]["pass"]
+    assert by["L independence"]["measured"] == pytest.approx(0.04 / 2.91) and not by["L independence"]["pass"]
+    assert by["mesh"]["measured"] == pytest.approx(0.01 / 2.91) and by["mesh"]["pass"]
+    assert by["regularization"]["measured"] == 0.006 and not by["regularization"]["pass"]  # limit 0.5 %
+    assert by["force control"]["pass"]
+    assert by["F_c vs paper"]["measured"] == pytest.approx(0.0) and by["F_c vs paper"]["pass"]

@@ -125,19 +125,23 @@ def acceptance(cases: dict[str, dict], reference: str) -> list[dict]:
     if f"{L}-coarse" in cases and f"{L}-fine" in cases:
         row("mesh", f"max |F_coarse/F_fine - 1| over the curve, {L}",
             _max_relative_difference(cases[f"{L}-coarse"], cases[f"{L}-fine"]), "mesh")
-    checks = {k: c for case in cases.values() for k, c in case.get("checks", {}).items()}
-    reg = next((c["regularization"] for c in checks.values() if "regularization" in c), None)
+    def first_check(kind):
+        """The first case that ran check ``kind``: (case name, speed key, outcome)."""
+        return next(((name, v, c[kind]) for name, case in cases.items()
+                     for v, c in case.get("checks", {}).items() if kind in c), (None, None, None))
+
+    where, at, reg = first_check("regularization")
     if reg is not None:
         worst = max((abs(reg[k]) for k in ("x0.5", "x2") if reg.get(k) is not None), default=None)
-        row("regularization", "max |F(x0.5 or x2)/F - 1| at the slowest speed", worst, "regularization")
-    fc = next((c["force_control"] for c in checks.values() if "force_control" in c), None)
+        row("regularization", f"max |F(x0.5 or x2)/F - 1|, {where} at {at}", worst, "regularization")
+    where, at, fc = first_check("force_control")
     if fc is not None:
-        row("force control", f"returned speed / {fc['speed']:.3g} - 1 (start {fc['start_speed']:.3g})",
+        row("force control", f"returned speed / {fc['speed']:.3g} - 1 (start {fc['start_speed']:.3g}), {where}",
             fc.get("relative_error"), "force_control")
     row("F_c vs paper", f"F_c/2.91 - 1, {reference}", ref["critical_force_over_PaD"] / PAPER_CRITICAL_FORCE - 1,
         "paper_critical_force")
-    rough = next((c["rough_intruder"] for c in checks.values() if "rough_intruder" in c), None)
+    where, at, rough = first_check("rough_intruder")
     if rough is not None and rough.get("rough_force_over_PaD") is not None:
-        rows.append({"check": "rough intruder (bracket)", "what": "F/(P_a D) with no slip at the slowest speed",
+        rows.append({"check": "rough intruder (bracket)", "what": f"F/(P_a D) with no slip, {where} at {at}",
                      "measured": rough["rough_force_over_PaD"], "limit": None, "pass": None})
     return rows
