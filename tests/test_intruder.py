@@ -127,7 +127,10 @@ def test_regularization_does_not_move_the_force(drag):
     assert out["force_over_PaD"] == pytest.approx(pb.forces()["multiplier"], rel=1e-12)  # state restored
 
 
-def test_rough_intruder_brackets_the_force_from_above(drag):
+def test_rough_intruder_limit_is_reached_and_consistent(drag):
+    """No-slip limit of the Navier-slip homotopy at V = 1e-4 (reduced geometry): slip gone,
+    force reported consistently; here rough needs more force (at 1e-7 on the paper
+    geometry it needs less: docs/intruder.md)."""
     from ngf.fem.drag_checks import rough_limit
 
     pb, _ = drag

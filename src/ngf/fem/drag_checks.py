@@ -2,8 +2,9 @@
 and restores the converged state (so the continuation chain goes on from it untouched).
 
 * :func:`regularization_sensitivity`: every floor and smoothing width times 0.5 and 2;
-* :func:`rough_limit`: the intruder made rough (no slip) by a Navier-slip homotopy: brackets
-  the frictionless critical force from above (docs/intruder.md);
+* :func:`rough_limit`: the intruder made rough (no slip) by a Navier-slip homotopy: the
+  other limit of the intruder's surface condition (docs/intruder.md: at 1e-7 it needs 5 %
+  *less* force than the frictionless one, at 1e-4 on the reduced geometry more);
 * :func:`force_control_check`: force control at the force of this state, started from a
   neighbouring state of the chain, must come back to this speed.
 """
