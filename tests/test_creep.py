@@ -9,7 +9,7 @@ import pytest
 
 from ngf.api import intruder_run
 from ngf.fem.drag_checks import trial
-from ngf.fem.intruder import IntruderProblem, walk_force
+from ngf.fem.intruder import IntruderProblem, walk_force, walk_wall_speed
 
 SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}
 SMALL_MESH = {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}
@@ -67,11 +67,44 @@ def test_speed_control_at_a_creep_speed_gives_its_force(creep):
 def test_creep_speed_is_rate_independent(creep):
     """``V_c/(Omega R_i)`` at wall speeds 1e-5 and 1e-6 agree within 5% (paper Fig. 3).
 
-    Measured at F = 1.5: -0.02975 (1e-4), -0.03228 (1e-5), -0.03344 (1e-6): the approach to
-    rate independence is ~W^(1/3) (successive differences in the ratio 10^(1/3)), as for the
-    wall stress ratio in annular shear.
+    The 1e-6 state is continued from the 1e-5 one in the wall speed (``walk_wall_speed``);
+    a cold ladder at 1e-6 gave the same -0.03344. Measured at F = 1.5: -0.02975 (1e-4),
+    -0.03228 (1e-5), -0.03344 (1e-6): the approach to rate independence is ~W^(1/3)
+    (successive differences in the ratio 10^(1/3)), as for the wall stress ratio in annular
+    shear.
     """
-    _, v = creep
-    _, slow = creep_ladder(1e-6, forces=FORCES[:2])
-    ratio = (slow[1.5] / 1e-6) / (v[1.5] / 1e-5)
-    assert ratio == pytest.approx(1.0, abs=0.05)
+    pb, v = creep
+    with trial(pb):
+        walk_force(pb, 1.5)
+        walk_wall_speed(pb, 1e-6)
+        assert pb.run.wall_speed == 1e-6 and pb.speed_scale == 1e-6
+        slow = pb.intruder_speed()
+    assert (slow / 1e-6) / (v[1.5] / 1e-5) == pytest.approx(1.0, abs=0.05)
+    assert slow / 1e-6 == pytest.approx(-0.03344, rel=1e-3)
+
+
+def test_creep_study_writes_the_curve(tmp_path):
+    from ngf.studies.creep import creep_study
+
+    run = intruder_run(L=8.0, force=1.5, wall_speed=1e-5, mesh_settings=SMALL_MESH, **SMALL)
+    summary = creep_study(run, tmp_path, wall_speeds=[1e-6, 1e-5], log=lambda m: None)
+    assert summary["points"] == 2 and summary["ladder"] == "wall_speed"
+    assert summary["creep_slope"] == pytest.approx(np.sqrt(0.03344 * 0.03228), rel=2e-3)  # both W <= 1e-4
+    assert (tmp_path / "fig3.png").stat().st_size > 10_000
+    rows = np.genfromtxt(tmp_path / "curve.csv", delimiter=",", names=True)
+    assert np.all(rows["intruder_speed"] < 0)
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["intruder", "--L", "24", "--force-ratio", "-0.5", "--wall-speed", "1e-5"], "--force-ratio"),
+    (["intruder", "--L", "24", "--force", "2.0", "--wall-speed", "0"], "wall_speed"),
+    (["creep-curve", "--L", "24", "--forces", "1.0", "2.0", "--wall-speed", "0"], "wall_speed"),
+    (["creep-curve", "--L", "24", "--forces", "1.0", "-2.0", "--wall-speed", "1e-5"], "force"),
+    (["creep-curve", "--L", "1.0", "--forces", "1.0", "--wall-speed", "1e-5"], "geometry"),
+])
+def test_creep_cli_rejects_bad_input(argv, field, capsys, tmp_path):
+    from ngf.cli import main
+
+    assert main(argv + ["--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert field in err and "Traceback" not in err

@@ -300,3 +300,67 @@ def drag_curve(run, speeds, log=_stderr, on_point=None, checks: bool = False) ->
         if on_point is not None:
             on_point(res)
     return results
+
+
+def creep_curve(run, forces=None, wall_speeds=None, log=_stderr, on_point=None) -> list[Result]:
+    """Creep chains (``Omega > 0``, force control), one Result per point.
+
+    ``forces`` (``F/(P_a D)``, ascending): the force ladder at ``run.wall_speed`` (paper Fig.
+    4); ``wall_speeds`` (ascending): the wall-speed ladder at ``run.force`` (Fig. 3). The
+    first point is a cold creep solve, each next one continues from the previous state.
+    """
+    from .fem.intruder import walk_force, walk_wall_speed
+
+    if (forces is None) == (wall_speeds is None):
+        raise ValueError("give forces or wall_speeds")
+    points = sorted(forces or wall_speeds)
+    key = "force" if forces is not None else "wall_speed"
+    t0 = time.perf_counter()
+    pb = _intruder_problem(run.model_copy(update={key: points[0]}), log)
+    results = []
+    for p in points:
+        if p != points[0]:
+            (walk_force if key == "force" else walk_wall_speed)(pb, p)
+        pb.run = pb.run.model_copy(update={key: p})
+        res = intruder_result(pb)
+        res.data["timings"]["total"] = time.perf_counter() - t0
+        results.append(res)
+        if on_point is not None:
+            on_point(res)
+    return results
+
+
+CRITICAL_FORCE_SPEED = 1e-7  # the slowest speed of Fig. 2: "F_c" is the drag force there
+
+
+def critical_force_cache() -> Path:
+    """Where computed critical forces are kept (``$NGF_CACHE`` or ``~/.cache/ngf``)."""
+    import os
+
+    return Path(os.environ.get("NGF_CACHE", Path.home() / ".cache" / "ngf")) / "critical-force"
+
+
+def critical_force(run, log=_stderr) -> float:
+    """``F_c/(P_a D)`` for the geometry, material, mesh and variant of ``run``: the drag force
+    at ``V = 1e-7`` with the wall at rest, computed once (a drag chain from 1e-2, one speed a
+    decade) and cached under a hash of everything it depends on."""
+    import hashlib
+    import json
+
+    from . import __version__
+
+    drag = run.model_copy(update={"wall_speed": 0.0, "force": None, "speed": CRITICAL_FORCE_SPEED,
+                                  "regularization": intruder_run(L=run.geometry.distance, speed=1.0).regularization})
+    keyed = {k: v for k, v in drag.model_dump(mode="json").items() if k not in ("solver", "mesh_preset")}
+    digest = hashlib.sha256(json.dumps({"run": keyed, "ngf": __version__}, sort_keys=True).encode()).hexdigest()[:16]
+    path = critical_force_cache() / f"{digest}.json"
+    if path.exists():
+        return json.loads(path.read_text())["critical_force_over_PaD"]
+    log(f"critical force for L/d = {run.geometry.distance:g} not cached: computing the drag chain to 1e-7")
+    results = drag_curve(drag, [10.0**-k for k in range(2, 8)], log=log)
+    value = results[-1]["force_over_PaD"]
+    from .results import atomic_write_text
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(path, json.dumps({"critical_force_over_PaD": value, "run": keyed, "ngf_version": __version__}, indent=1))
+    return value

@@ -67,11 +67,50 @@ def _intruder_sections(args) -> dict:
 
 
 def _cmd_intruder(args) -> int:
-    run = api.intruder_run(args.L, args.speed, args.force, args.wall_speed, args.mesh, **_intruder_sections(args))
+    force, fc = args.force, None
+    if args.force_ratio is not None:
+        if not args.force_ratio > 0:
+            raise InputError("--force-ratio", args.force_ratio, "> 0 (F/F_c)")
+        fc = api.critical_force(api.intruder_run(args.L, 1e-7, None, 0.0, args.mesh, **_intruder_sections(args)))
+        force = args.force_ratio * fc
+    run = api.intruder_run(args.L, args.speed, force, args.wall_speed, args.mesh, **_intruder_sections(args))
+    if fc is not None:
+        solve = lambda r, log: _with_ratio(api.run_intruder(r, log=log), fc)  # noqa: E731
+    else:
+        solve = api.run_intruder
     return _solve_and_write(
-        args, api.run_intruder, run, _output_dir(args, "out/intruder"),
+        args, solve, run, _output_dir(args, "out/intruder"),
         lambda d: f"F/(P_a D) = {d['force_over_PaD']:.4f}, intruder speed {d['intruder_speed']:.4g}",
     )
+
+
+def _with_ratio(result, critical_force: float):
+    result.data["critical_force_over_PaD"] = critical_force
+    result.data["force_ratio"] = result.data["force_over_PaD"] / critical_force
+    return result
+
+
+def _cmd_creep_curve(args) -> int:
+    from .studies.creep import creep_study
+
+    sections = _intruder_sections(args)
+    fc = args.critical_force
+    if fc is None and (args.force_ratios or args.force_ratio is not None):
+        fc = api.critical_force(api.intruder_run(args.L, 1e-7, None, 0.0, args.mesh, **sections))
+    if args.wall_speeds:
+        force = args.force if args.force is not None else (args.force_ratio or 0.75) * fc
+        run = api.intruder_run(args.L, None, force, args.wall_speeds[0], args.mesh, **sections)
+        kw = {"wall_speeds": args.wall_speeds}
+    else:
+        forces = args.forces or [r * fc for r in args.force_ratios]
+        run = api.intruder_run(args.L, None, min(forces), args.wall_speed, args.mesh, **sections)
+        for f in forces:  # every force of the ladder is validated like a single run's
+            api.intruder_run(args.L, None, f, args.wall_speed, args.mesh, **sections)
+        kw = {"forces": forces}
+    out = _output_dir(args, "out/creep-curve")
+    log = (lambda m: None) if args.quiet else api._stderr
+    print(json.dumps(creep_study(run, out, critical_force=fc, log=log, **kw), indent=1))
+    return 0
 
 
 def _solve_and_write(args, solve, run, out: Path, headline) -> int:
@@ -164,7 +203,17 @@ def build_parser() -> argparse.ArgumentParser:
     ctl = i.add_mutually_exclusive_group(required=True)
     ctl.add_argument("--speed", type=float, help="V sqrt(rho_s/P_a), > 0, against the wall's direction")
     ctl.add_argument("--force", type=float, help="F/(P_a D), > 0, against the wall's direction")
+    ctl.add_argument("--force-ratio", type=float, help="F/F_c, > 0 (F_c computed once for the geometry and mesh, cached)")
     _intruder_common(i)
+    cc = sub.add_parser("creep-curve", help="paper Figs. 3/4: creep speed against wall speed or force")
+    ladder = cc.add_mutually_exclusive_group(required=True)
+    ladder.add_argument("--forces", type=float, nargs="+", help="F/(P_a D) ladder at --wall-speed (Fig. 4)")
+    ladder.add_argument("--force-ratios", type=float, nargs="+", help="F/F_c ladder at --wall-speed (Fig. 4)")
+    ladder.add_argument("--wall-speeds", type=float, nargs="+", help="wall-speed ladder at --force or --force-ratio (Fig. 3)")
+    cc.add_argument("--force", type=float, default=None, help="F/(P_a D) of a wall-speed ladder")
+    cc.add_argument("--force-ratio", type=float, default=None, help="F/F_c of a wall-speed ladder (default 0.75)")
+    cc.add_argument("--critical-force", type=float, default=None, help="F_c/(P_a D) to use (default: computed, cached)")
+    _intruder_common(cc)
     dc = sub.add_parser("drag-curve", help="paper Fig. 2: drag force against speed, wall at rest")
     dc.add_argument("--speeds", type=float, nargs="+", default=None, help="speeds (default 1e-2 .. 1e-7, two a decade)")
     dc.add_argument("--no-checks", action="store_true",
@@ -191,6 +240,7 @@ COMMANDS = {
     "reproduce": _cmd_reproduce,
     "intruder": _cmd_intruder,
     "drag-curve": _cmd_drag_curve,
+    "creep-curve": _cmd_creep_curve,
 }
 
 

@@ -71,3 +71,40 @@ def drag_curve(path: Path, curves, paper_plateau: float, insets: dict, mu_s: flo
         ax.set_title(title, fontsize=9)
     fig.savefig(path, dpi=130)
     plt.close(fig)
+
+
+def creep_against_wall_speed(path: Path, curves, slope, paper_slope: float):
+    """Paper Fig. 3: ``|V_c|`` against ``Omega R_i`` (log-log) with the fitted and the paper's
+    rate-independent lines ``|V_c| = slope Omega R_i``."""
+    fig, ax = plt.subplots(figsize=(5.2, 4.0))
+    for label, w, v in curves:
+        ax.loglog(w, np.abs(v), "o", label=label)
+    w_all = np.concatenate([np.asarray(c[1]) for c in curves])
+    line = np.array([w_all.min(), w_all.max()])
+    if slope is not None:
+        ax.loglog(line, slope * line, "-", lw=1, label=f"ngf: $V_c = {slope:.3g}\\,\\Omega R_i$")
+    ax.loglog(line, paper_slope * line, "--", color="k", lw=1, label=f"paper: $V_c = {paper_slope:g}\\,\\Omega R_i$")
+    ax.set_xlabel(r"$\Omega R_i\sqrt{\rho_s/P_a}$")
+    ax.set_ylabel(r"$|V_c|\sqrt{\rho_s/P_a}$ (against the wall)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def creep_against_force(path: Path, curves, ratio: bool, drag=None):
+    """Paper Fig. 4: ``|V_c|`` (log) against ``F/F_c`` (or ``F/(P_a D)``); ``drag`` an
+    optional ``(force, speed)`` drag curve overlaid dashed."""
+    fig, ax = plt.subplots(figsize=(5.2, 4.0))
+    for label, f, v in curves:
+        ax.semilogy(f, np.abs(v), "o-", ms=4, label=label)
+    if drag is not None:
+        ax.semilogy(drag[0], np.abs(drag[1]), "--", color="k", lw=1, label="drag curve, wall at rest")
+    ax.set_xlabel(r"$F/F_c$" if ratio else r"$F/(P_a D)$")
+    ax.set_ylabel(r"$|V_c|\sqrt{\rho_s/P_a}$ (against the wall)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)

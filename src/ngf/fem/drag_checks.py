@@ -26,11 +26,12 @@ def trial(pb: IntruderProblem):
     saved = pb.state.vec.CreateVector()
     saved.data = pb.state.vec
     settings = (pb.regularization, pb.friction.Get(), pb.force_control.Get(), pb.target_force.Get(),
-                pb.target_speed.Get(), pb.speed_scale)
+                pb.target_speed.Get(), pb.speed_scale, pb.run)
     try:
         yield
     finally:
         pb.state.vec.data = saved
+        pb.run = settings[6]
         pb.regularization = settings[0]
         pb.friction.Set(settings[1])
         pb.force_control.Set(settings[2])

@@ -519,6 +519,22 @@ def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: floa
     return follow_path(at, problem.state, current, force_over_PaD, first_step, first_step / 64, problem.log)
 
 
+def walk_wall_speed(problem: IntruderProblem, wall_speed: float, max_decades_per_step: float = 0.5) -> NewtonRecord:
+    """Creep at fixed force: continue a converged state to the wall speed ``wall_speed`` in
+    ``log10 W`` (scale ``S = W``; the scaled fields of the last state are the predictor)."""
+    from .continuation import follow_path
+
+    current = np.log10(problem.run.wall_speed)
+
+    def at(log_w):
+        w = 10.0**log_w
+        problem.run = problem.run.model_copy(update={"wall_speed": w})
+        problem.set_scale(w)
+        return problem.newton(problem.form()).solve(label=f"W={w:.3g}")
+
+    return follow_path(at, problem.state, current, np.log10(wall_speed), max_decades_per_step, 1 / 64, problem.log)
+
+
 def walk_speed(problem: IntruderProblem, speed: float, max_decades_per_step: float = 0.5) -> NewtonRecord:
     """Speed control: continue a converged drag state to ``speed`` in ``log10 V``, adaptively.
 
