@@ -163,3 +163,22 @@ def test_creep_not_yet_available_is_an_input_error():
 
     with pytest.raises(InputError, match="drag only"):
         run_intruder(run, log=lambda m: None)
+
+
+def test_neumann_variant_solves_and_reports(tmp_path):
+    """The zero-flux intruder (a hole in the fluidity mesh too): cold drag at 1e-2 and a full
+    result (profiles sampled only outside the hole)."""
+    from ngf.api import intruder_result
+
+    run = intruder_run(L=8.0, speed=1e-2, mesh_settings=SMALL_MESH, intruder_fluidity="neumann", **SMALL)
+    pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: None)
+    pb.set_speed(1e-2)
+    pb.cold_drag_solve()
+    res = intruder_result(pb)
+    assert res["intruder_fluidity"] == "neumann" and res["force_over_PaD"] > 0
+    r, g = res.profile["r_over_d"], res.profile["fluidity"]
+    inside = np.abs(r - pb.centre[0]) < 1.0
+    outside = np.abs(r - pb.centre[0]) > 1.001
+    assert np.all(np.isnan(g[inside])) and np.all(np.isfinite(g[outside]))
+    res.write(tmp_path)
+    assert (tmp_path / "result.json").exists()

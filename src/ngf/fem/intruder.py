@@ -450,19 +450,25 @@ class IntruderProblem:
         mean = Integrate(G, self.mesh, definedon=self.mesh.Boundaries("intruder")) / self.intruder_length
         return float(mean) * self.speed_scale
 
+    def sample(self, cf, x, y, inside: bool = False) -> np.ndarray:
+        """``cf`` at the points ``(x, y)``; NaN inside the disc unless ``inside`` and the disc
+        is meshed (``filled``): a ``neumann`` disc is a hole, with no mesh to evaluate on."""
+        x, y = np.asarray(x, float).ravel(), np.asarray(y, float).ravel()
+        cx, cy = self.centre
+        # 1e-3 margin: the curved elements approximate the circle only to ~1e-5 d
+        disc = (x - cx) ** 2 + (y - cy) ** 2 < (self.run.geometry.diameter / 2 * (1 + 1e-3)) ** 2
+        keep = ~disc if not (inside and self.filled) else np.ones_like(disc)
+        out = np.full(x.shape, np.nan)
+        out[keep] = np.asarray(cf(self.mesh(x[keep], y[keep]))).ravel()
+        return out
+
     def radial_profile(self, n: int = 401) -> dict[str, np.ndarray]:
         """Fluidity and ``mu`` on the radial line from the inner wall through the intruder centre."""
         g = self.run.geometry
         r = np.linspace(g.inner_radius, g.outer_radius, n)
-        inside = np.abs(r - self.centre[0]) < g.diameter / 2
-        law = self.law()
-        st = self.state
-        pts = self.mesh(r, np.zeros_like(r))
-        fl = np.asarray(st.components[G_](pts)).ravel() * self.speed_scale
-        mu = np.asarray(law.stress_ratio(st.components[U], st.components[G_])(pts)).ravel()
-        mu[inside] = np.nan
-        if not self.filled:
-            fl[inside] = np.nan
+        zero = np.zeros_like(r)
+        fl = self.sample(self.state.components[G_], r, zero, inside=True) * self.speed_scale
+        mu = self.sample(self.law().stress_ratio(self.velocity, self.scaled_fluidity), r, zero)
         return {"r_over_d": r, "fluidity": fl, "stress_ratio": mu}
 
     def near_field(self, half_width: float = 4.0, n: int = 121) -> dict[str, np.ndarray]:
@@ -471,10 +477,7 @@ class IntruderProblem:
         xs = np.linspace(cx - half_width, cx + half_width, n)
         ys = np.linspace(cy - half_width, cy + half_width, n)
         X, Y = np.meshgrid(xs, ys)
-        law = self.law()
-        mu = np.asarray(law.stress_ratio(self.velocity, self.scaled_fluidity)(self.mesh(X.ravel(), Y.ravel()))).ravel()
-        inside = (X.ravel() - cx) ** 2 + (Y.ravel() - cy) ** 2 < (self.run.geometry.diameter / 2) ** 2
-        mu[inside] = np.nan
+        mu = self.sample(self.law().stress_ratio(self.velocity, self.scaled_fluidity), X, Y)
         return {"x_over_d": X.ravel() - cx, "y_over_d": Y.ravel() - cy, "stress_ratio": mu}
 
     def _sample_points(self) -> np.ndarray:
