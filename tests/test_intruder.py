@@ -157,11 +157,13 @@ def test_faster_drag_needs_more_force(drag):
         pb.state.vec.data = saved
 
 
-def test_creep_not_yet_available_is_an_input_error():
-    run = intruder_run(L=8.0, force=2.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, **SMALL)
+@pytest.mark.parametrize("control", [{"speed": 1e-3, "wall_speed": 1e-5}, {"force": 2.0, "wall_speed": 0.0}])
+def test_unsupported_control_is_an_input_error(control):
+    """Speed control with the wall turning, force control with it at rest: refused, named."""
+    run = intruder_run(L=8.0, mesh_settings=SMALL_MESH, **control, **SMALL)
     from ngf.api import run_intruder
 
-    with pytest.raises(InputError, match="drag only"):
+    with pytest.raises(InputError, match="wall_speed"):
         run_intruder(run, log=lambda m: None)
 
 
