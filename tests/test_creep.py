@@ -87,12 +87,14 @@ def test_creep_study_writes_the_curve(tmp_path):
     from ngf.studies.creep import creep_study
 
     run = intruder_run(L=8.0, force=1.5, wall_speed=1e-5, mesh_settings=SMALL_MESH, **SMALL)
-    summary = creep_study(run, tmp_path, wall_speeds=[1e-6, 1e-5], log=lambda m: None)
-    assert summary["points"] == 2 and summary["ladder"] == "wall_speed"
+    summary = creep_study(run, tmp_path, forces=[2.0], wall_speeds=[1e-6], log=lambda m: None)
     assert summary["creep_slope"] == pytest.approx(np.sqrt(0.03344 * 0.03228), rel=2e-3)  # both W <= 1e-4
-    assert (tmp_path / "fig3.png").stat().st_size > 10_000
-    rows = np.genfromtxt(tmp_path / "curve.csv", delimiter=",", names=True)
-    assert np.all(rows["intruder_speed"] < 0)
+    assert summary["force_ladder"]["force_over_PaD"] == pytest.approx([1.5, 2.0])
+    assert summary["force_ladder"]["intruder_speed"][1] / 1e-5 == pytest.approx(-0.16289, rel=1e-3)
+    for name in ("fig3.png", "fig4.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
+    rows = np.genfromtxt(tmp_path / "wall_speed_ladder.csv", delimiter=",", names=True)
+    assert np.all(rows["intruder_speed"] < 0) and np.allclose(rows["wall_speed"], [1e-6, 1e-5])
 
 
 @pytest.mark.parametrize("argv, field", [

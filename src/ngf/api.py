@@ -302,31 +302,39 @@ def drag_curve(run, speeds, log=_stderr, on_point=None, checks: bool = False) ->
     return results
 
 
-def creep_curve(run, forces=None, wall_speeds=None, log=_stderr, on_point=None) -> list[Result]:
-    """Creep chains (``Omega > 0``, force control), one Result per point.
+def creep_curve(run, forces=(), wall_speeds=(), log=_stderr, on_point=None) -> list[Result]:
+    """Creep ladders (``Omega > 0``, force control) from one cold solve at ``run.force``,
+    ``run.wall_speed`` (the base state), one Result per point.
 
-    ``forces`` (``F/(P_a D)``, ascending): the force ladder at ``run.wall_speed`` (paper Fig.
-    4); ``wall_speeds`` (ascending): the wall-speed ladder at ``run.force`` (Fig. 3). The
-    first point is a cold creep solve, each next one continues from the previous state.
+    ``forces`` (``F/(P_a D)``): the force ladder at the base wall speed (paper Fig. 4);
+    ``wall_speeds``: the wall-speed ladder at the base force (Fig. 3). Each ladder walks away
+    from the base state on both sides (each side from the base state, nearest first), every
+    point continued from the previous one. ``on_point(result, ladder)`` gets each Result
+    with ``ladder`` = ``"force"``, ``"wall_speed"`` or ``"base"``.
     """
+    from .fem.drag_checks import trial
     from .fem.intruder import walk_force, walk_wall_speed
 
-    if (forces is None) == (wall_speeds is None):
-        raise ValueError("give forces or wall_speeds")
-    points = sorted(forces or wall_speeds)
-    key = "force" if forces is not None else "wall_speed"
     t0 = time.perf_counter()
-    pb = _intruder_problem(run.model_copy(update={key: points[0]}), log)
+    pb = _intruder_problem(run, log)
     results = []
-    for p in points:
-        if p != points[0]:
-            (walk_force if key == "force" else walk_wall_speed)(pb, p)
-        pb.run = pb.run.model_copy(update={key: p})
+
+    def emit(ladder):
         res = intruder_result(pb)
         res.data["timings"]["total"] = time.perf_counter() - t0
         results.append(res)
         if on_point is not None:
-            on_point(res)
+            on_point(res, ladder)
+
+    emit("base")
+    for key, values, walk in (("force", forces, walk_force), ("wall_speed", wall_speeds, walk_wall_speed)):
+        base = getattr(run, key)
+        for side in (sorted(v for v in values if v < base)[::-1], sorted(v for v in values if v > base)):
+            with trial(pb):
+                for v in side:
+                    walk(pb, v)
+                    pb.run = pb.run.model_copy(update={key: v})
+                    emit(key)
     return results
 
 

@@ -99,13 +99,15 @@ def _cmd_creep_curve(args) -> int:
         fc = api.critical_force(api.intruder_run(args.L, 1e-7, None, 0.0, args.mesh, **sections))
     if args.wall_speeds:
         force = args.force if args.force is not None else (args.force_ratio or 0.75) * fc
-        run = api.intruder_run(args.L, None, force, args.wall_speeds[0], args.mesh, **sections)
+        run = api.intruder_run(args.L, None, force, min(args.wall_speeds), args.mesh, **sections)
+        for w in args.wall_speeds:  # every point of the ladder is validated like a single run
+            api.intruder_run(args.L, None, force, w, args.mesh, **sections)
         kw = {"wall_speeds": args.wall_speeds}
     else:
         forces = args.forces or [r * fc for r in args.force_ratios]
-        run = api.intruder_run(args.L, None, min(forces), args.wall_speed, args.mesh, **sections)
-        for f in forces:  # every force of the ladder is validated like a single run's
+        for f in forces:
             api.intruder_run(args.L, None, f, args.wall_speed, args.mesh, **sections)
+        run = api.intruder_run(args.L, None, min(forces), args.wall_speed, args.mesh, **sections)
         kw = {"forces": forces}
     out = _output_dir(args, "out/creep-curve")
     log = (lambda m: None) if args.quiet else api._stderr

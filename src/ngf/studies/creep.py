@@ -1,9 +1,10 @@
 """Paper Figs. 3 and 4: creep speed against wall speed (fixed force) and against force (fixed
 wall speed), inner wall turning, force control.
 
-One continuation chain per curve (:func:`ngf.api.creep_curve`); each point is a Result on
-disk (``DIR/F=<force>/`` or ``DIR/W=<wall speed>/``); ``curve.csv``, the figure and
-``summary.json`` are built from those files only. Speeds are reported as magnitudes
+One cold creep solve per family, then a force ladder and a wall-speed ladder from it
+(:func:`ngf.api.creep_curve`); each point is a Result on disk (``DIR/F=<force>,W=<wall
+speed>/``, keyed by the prescribed values); the ladder tables, figures and ``summary.json``
+are built from those files only. Speeds are reported as magnitudes
 ``|V_c|`` in the figures (the creep is against the wall's motion: ``intruder_speed < 0``).
 """
 
@@ -22,26 +23,25 @@ PAPER_CREEP_SLOPE = 1.3e-3  # V_c/(Omega R_i) at F/F_c = 0.75, L/d = 24 (Fig. 3)
 RATE_INDEPENDENT_WALL_SPEED = 1e-4  # the slope is fitted on wall speeds up to this
 
 
-def point_dir(out: Path, key: str, value: float) -> Path:
-    return out / f"{'F' if key == 'force' else 'W'}={value:.4g}"
+def point_dir(out: Path, force: float, wall_speed: float) -> Path:
+    return out / f"F={force:.4g},W={wall_speed:.3g}"
 
 
-def creep_study(run, out: str | Path, forces=None, wall_speeds=None, critical_force=None, log=print) -> dict:
-    """Run one creep chain (forces at ``run.wall_speed``, or wall speeds at ``run.force``)."""
+def creep_study(run, out: str | Path, forces=(), wall_speeds=(), critical_force=None, log=print) -> dict:
+    """One creep family from the base state ``(run.force, run.wall_speed)``: the force ladder
+    (Fig. 4) and the wall-speed ladder (Fig. 3); see :func:`ngf.api.creep_curve`."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    key = "force" if forces is not None else "wall_speed"
 
-    def save(res):
-        value = res["force_over_PaD"] if key == "force" else res["wall_speed"]
+    def save(res, ladder):
         res.data["critical_force_over_PaD"] = critical_force
         res.data["force_ratio"] = None if critical_force is None else res["force_over_PaD"] / critical_force
-        res.write(point_dir(out, key, value))
+        res.write(point_dir(out, res["config"]["force"], res["config"]["wall_speed"]))
         log(f"creep: F/(P_a D) = {res['force_over_PaD']:.4g}, wall speed {res['wall_speed']:.3g}, "
             f"V_c = {res['intruder_speed']:.4g}")
 
     creep_curve(run, forces=forces, wall_speeds=wall_speeds, log=log, on_point=save)
-    return summarize(out, key, sorted(forces or wall_speeds))
+    return summarize(out, run.force, run.wall_speed, forces, wall_speeds)
 
 
 def creep_slope(wall_speed, creep_speed, largest=RATE_INDEPENDENT_WALL_SPEED) -> float | None:
@@ -52,32 +52,50 @@ def creep_slope(wall_speed, creep_speed, largest=RATE_INDEPENDENT_WALL_SPEED) ->
     return float(np.exp(np.mean(np.log(v[use] / w[use])))) if use.any() else None
 
 
-def summarize(out: Path, key: str, values) -> dict:
-    rows = [json.loads((point_dir(out, key, v) / "result.json").read_text()) for v in values]
-    table = {
+def _table(rows) -> dict:
+    return {
         "force_over_PaD": np.array([r["force_over_PaD"] for r in rows]),
         "wall_speed": np.array([r["wall_speed"] for r in rows]),
         "intruder_speed": np.array([r["intruder_speed"] for r in rows]),
         "fluidity_at_intruder": np.array([r["fluidity_at_intruder"] for r in rows]),
         "max_stress_ratio": np.array([r["max_stress_ratio"] for r in rows]),
     }
-    write_profile_csv(out / "curve.csv", table)
-    fc = rows[0].get("critical_force_over_PaD")
+
+
+def summarize(out: Path, force: float, wall_speed: float, forces=(), wall_speeds=()) -> dict:
+    """Read the points back; write ``force_ladder.csv``/``fig4.png`` and
+    ``wall_speed_ladder.csv``/``fig3.png`` (for the ladders present) and ``summary.json``."""
+
+    def read(f, w):
+        return json.loads((point_dir(out, f, w) / "result.json").read_text())
+
+    base = read(force, wall_speed)
+    fc = base.get("critical_force_over_PaD")
     summary = {
-        "L_over_d": rows[0]["L_over_d"], "ladder": key, "points": len(rows),
-        "critical_force_over_PaD": fc, "intruder_fluidity": rows[0]["intruder_fluidity"],
-        "elements": rows[0]["elements"], "dofs": rows[0]["dofs"],
-        "seconds": max(r["timings"]["total"] for r in rows),
-        **{k: v.tolist() for k, v in table.items()},
+        "L_over_d": base["L_over_d"], "base_force_over_PaD": force, "base_wall_speed": wall_speed,
+        "critical_force_over_PaD": fc, "intruder_fluidity": base["intruder_fluidity"],
+        "elements": base["elements"], "dofs": base["dofs"], "mesh_preset": base["config"].get("mesh_preset"),
     }
-    label = f"L/d = {rows[0]['L_over_d']:g}"
-    if key == "wall_speed":
-        slope = creep_slope(table["wall_speed"], table["intruder_speed"])
-        summary.update(creep_slope=slope, paper_creep_slope=PAPER_CREEP_SLOPE)
-        plots.creep_against_wall_speed(out / "fig3.png", [(label, table["wall_speed"], table["intruder_speed"])],
-                                       slope, PAPER_CREEP_SLOPE)
-    else:
+    label = f"L/d = {base['L_over_d']:g}"
+    rows_all = [base]
+    if forces:
+        rows = sorted([read(f, wall_speed) for f in set(forces) | {force}], key=lambda r: r["force_over_PaD"])
+        table = _table(rows)
+        write_profile_csv(out / "force_ladder.csv", table)
         x = table["force_over_PaD"] / fc if fc else table["force_over_PaD"]
         plots.creep_against_force(out / "fig4.png", [(label, x, table["intruder_speed"])], ratio=bool(fc))
+        summary["force_ladder"] = {k: v.tolist() for k, v in table.items()}
+        rows_all += rows
+    if wall_speeds:
+        rows = sorted([read(force, w) for w in set(wall_speeds) | {wall_speed}], key=lambda r: r["wall_speed"])
+        table = _table(rows)
+        write_profile_csv(out / "wall_speed_ladder.csv", table)
+        slope = creep_slope(table["wall_speed"], table["intruder_speed"])
+        plots.creep_against_wall_speed(out / "fig3.png", [(label, table["wall_speed"], table["intruder_speed"])],
+                                       slope, PAPER_CREEP_SLOPE)
+        summary["wall_speed_ladder"] = {k: v.tolist() for k, v in table.items()}
+        summary.update(creep_slope=slope, paper_creep_slope=PAPER_CREEP_SLOPE)
+        rows_all += rows
+    summary["seconds"] = max(r["timings"]["total"] for r in rows_all)
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
     return summary
