@@ -108,3 +108,40 @@ def creep_against_force(path: Path, curves, ratio: bool, drag=None):
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
+
+
+def _yield_map(ax, data, mu_s: float, title: str) -> None:
+    """``mu`` contours around the intruder with the region ``mu > mu_s`` in black."""
+    x, y, mu = (np.asarray(data[k]) for k in ("x_over_d", "y_over_d", "stress_ratio"))
+    n = int(round(np.sqrt(len(x))))
+    X, Y, M = x.reshape(n, n), y.reshape(n, n), mu.reshape(n, n)
+    cs = ax.contourf(X, Y, M, levels=20, cmap="viridis")
+    ax.contourf(X, Y, np.where(np.isnan(M), 0, M > mu_s), levels=[0.5, 1.5], colors=["k"])
+    ax.add_patch(plt.Circle((0, 0), 1.0, color="w"))
+    ax.set_aspect("equal")
+    ax.set_title(title, fontsize=8)
+    ax.set_xlabel(r"$(x - x_c)/d$")
+    plt.colorbar(cs, ax=ax, shrink=0.8, label=r"$\mu$")
+
+
+def creep_fields(path: Path, cases, mu_s: float, centre_radius: float, inner_radius: float):
+    """Paper Fig. 5: (a) ``mu`` near the intruder for each case (``mu > mu_s`` black);
+    (b) the fluidity on the radial path from the inner wall to the intruder.
+
+    ``cases``: ``(label, near_field, radial_profile)`` with the tables of the Results.
+    """
+    fig, axes = plt.subplots(1, len(cases) + 1, figsize=(4.2 * (len(cases) + 1), 3.8))
+    for ax, (label, near, _) in zip(axes, cases):
+        _yield_map(ax, near, mu_s, label)
+    ax = axes[-1]
+    for label, _, prof in cases:
+        r, g = np.asarray(prof["r_over_d"]), np.asarray(prof["fluidity"], dtype=float)
+        path_to = r <= centre_radius
+        ax.semilogy(r[path_to] - inner_radius, g[path_to], label=label)
+    ax.set_xlabel(r"$(r - R_i)/d$")
+    ax.set_ylabel(r"$g\,d\sqrt{\rho_s/P_a}$")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)

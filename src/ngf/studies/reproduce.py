@@ -1,11 +1,12 @@
 """``ngf reproduce``: rebuild the paper's figures and a report beside the paper's numbers.
 
-Present so far: Fig. S1 (annular shear without intruder: velocity profile, rate independence,
-2D against the 1D solution) and Fig. 2 (drag force against speed with the wall at rest; quick:
-``L/d = 24`` on the coarse mesh, one speed a decade; full: ``L/d`` = 18, 24, 34 on the
-default mesh, two speeds a decade, plus Fig. S2a on the coarse and fine meshes). The creep
-figures (3–5, S2b-c, S3) come with the creep solver; the report lists them as not yet
-reproduced rather than leaving them out.
+Fig. S1 (annular shear without intruder: velocity profile, rate independence, 2D against
+the 1D solution); Fig. 2 (drag force against speed with the wall at rest; quick: ``L/d = 24``
+on the coarse mesh, one speed a decade; full: ``L/d`` = 18, 24, 34 on the default mesh, two
+speeds a decade, plus Fig. S2a on the coarse and fine meshes); the creep figures 3, 4, 5
+(and in full mode S2b-c, S3) from creep families at ``F = 0.75 F_c`` with our own ``F_c``
+(:mod:`ngf.studies.creep_figures`). A figure whose solves fail is reported as failed, never
+replaced by a number.
 """
 
 from __future__ import annotations
@@ -21,7 +22,6 @@ from ..api import annular_run, run_annular
 from ..errors import ConvergenceError
 from ..results import atomic_write_text
 
-PENDING = ["Fig. 3 (creep slope 1.3e-3)", "Fig. 4", "Fig. 5", "Fig. S2b-c", "Fig. S3"]
 
 
 def _case(out: Path, name: str, log, **kwargs):
@@ -109,6 +109,33 @@ def _fmt(x) -> str:
     return "-" if x is None else (f"{x:.4g}" if abs(x) >= 0.1 else f"{x:.2e}")
 
 
+def _creep_report(summary: dict) -> list[str]:
+    creep = summary.get("creep")
+    if not creep:
+        return ["## Figs. 3-5: creep", "", f"**failed or not run:** {summary.get('creep_error', 'Fig. 2 gave no F_c')}", ""]
+    ref = creep["families"][creep["reference"]]
+    rates = ", ".join(f"{w}: {d:+.1%}" for w, d in creep["rate_independence"].items())
+    g = creep["fluidity_at_intruder"]
+    return [
+        f"## Figs. 3-5: creep (reference family {creep['reference']}, F_c = {ref['critical_force_over_PaD']:.4f})",
+        "",
+        "![Fig. 3](fig3.png) ![Fig. 4](fig4.png)",
+        "",
+        "![Fig. 5](fig5.png)",
+        "",
+        "| quantity | ngf | paper |",
+        "|---|---|---|",
+        f"| creep slope V_c/(Omega R_i) at F/F_c = 0.75 (wall speeds <= 1e-4) | {creep['creep_slope']:.3e} | 1.3e-3 |",
+        f"| fluidity at the intruder, F/F_c = 0.95 over 0.75 | {creep['fluidity_ratio_095_075']:.2f} "
+        f"({g['0.95']:.3e} / {g['0.75']:.3e}) | about 6 |",
+        f"| V_c/(Omega R_i) relative to the slope, by wall speed | {rates} | linear up to ~1e-3 |",
+        "",
+        "Speeds in the figures are magnitudes; the creep is against the wall's motion.",
+        "Data: fig3.csv, fig4.csv; every point's result.json under cases/.",
+        "",
+    ]
+
+
 def _report(summary: dict) -> str:
     s1, fig2 = summary["fig_s1"], summary["fig_2"]
     lines = [
@@ -158,10 +185,7 @@ def _report(summary: dict) -> str:
         "Why our F_c differs from 2.91: see docs/intruder.md (analysis of mesh, floor, cap and",
         "intruder-fluidity variant).",
         "",
-        "## Not yet reproduced",
-        "",
-        *[f"- {p}: needs the creep solver (not implemented in this version)" for p in PENDING],
-        "",
+        *_creep_report(summary),
     ]
     return "\n".join(lines)
 
@@ -182,8 +206,18 @@ def reproduce(out: str | Path, full: bool = False, log=print) -> dict:
         log(f"reproduce: Fig. 2 failed: {exc}")
         summary["fig_2"], summary["fig_2_error"] = {}, str(exc)
         summary["critical_force_over_PaD"] = None
+    if summary["critical_force_over_PaD"] is not None:
+        from .creep_figures import figure_creep
+
+        fcs = {k: v["critical_force_over_PaD"] for k, v in summary["fig_2"]["cases"].items()}
+        try:
+            summary["creep"] = creep = figure_creep(out, full, fcs, log)
+            summary["creep_slope"] = creep["creep_slope"]
+            summary["fluidity_ratio_095_075"] = creep["fluidity_ratio_095_075"]
+        except ConvergenceError as exc:
+            log(f"reproduce: creep figures failed: {exc}")
+            summary["creep"], summary["creep_error"] = {}, str(exc)
     summary["seconds"] = time.perf_counter() - t0
-    summary["not_yet_reproduced"] = PENDING
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
     atomic_write_text(out / "report.md", _report(summary))
     return summary

@@ -1,0 +1,126 @@
+"""``ngf reproduce``: the creep figures (paper Figs. 3, 4, 5, S2b-c, S3).
+
+Each figure is built from creep families (:func:`ngf.studies.creep.creep_study`): one cold
+solve at ``F = 0.75 F_c`` and a wall speed, then the force ladder and, for the reference
+geometry, the wall-speed ladder. ``F_c`` is our own (the Fig. 2 force at ``V = 1e-7`` of
+the same ``L`` and mesh, SPEC §3). Families already on disk are reused.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from .. import plots
+from .creep import PAPER_CREEP_SLOPE, creep_study, point_dir, summarize
+
+PAPER_FLUIDITY_RATIO = 6.0  # g at the intruder, F/F_c = 0.95 over 0.75 (Fig. 5b, "about six")
+BASE_RATIO, BASE_WALL_SPEED = 0.75, 1e-5
+
+
+def plan(full: bool) -> dict:
+    """The families: name -> (L, mesh, wall speed, force ratios, wall speeds of the ladder)."""
+    if not full:
+        return {"L24-coarse-W1e-05": (24.0, "coarse", 1e-5, [0.85, 0.95, 1.05], [1e-6, 1e-4, 1e-3])}
+    ratios = [0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15]
+    speeds = [10.0 ** (-k / 2) for k in range(4, 13) if k != 10]  # 1e-2 .. 1e-6 without 1e-5
+    families = {}
+    for L in (18.0, 24.0, 34.0):
+        for w in (1e-5, 1e-4, 1e-3):  # Fig. S3; 1e-5 is Fig. 4
+            families[f"L{L:g}-default-W{w:g}"] = (L, "default", w, ratios, speeds if (L == 24 and w == 1e-5) else [])
+    for mesh in ("coarse", "fine"):  # Fig. S2b-c
+        families[f"L24-{mesh}-W1e-05"] = (24.0, mesh, 1e-5, ratios, speeds)
+    return families
+
+
+def figure_creep(out: Path, full: bool, critical_forces: dict, log) -> dict:
+    """Run (or reuse) the families, draw Figs. 3, 4, 5 (and S2b-c, S3), return the numbers.
+
+    ``critical_forces`` maps ``"L<L>-<mesh>"`` to ``F_c/(P_a D)`` from Fig. 2.
+    """
+    from ..api import intruder_run
+
+    results = {}
+    for name, (L, mesh, w, ratios, speeds) in plan(full).items():
+        fc = critical_forces.get(f"L{L:g}-{mesh}") or critical_forces.get(f"L{L:g}-default")
+        case = out / "cases" / f"creep-{name}"
+        base = BASE_RATIO * fc
+        forces = [r * fc for r in ratios]
+        if (case / "summary.json").exists():
+            results[name] = summarize(case, base, w, forces, speeds)
+            continue
+        log(f"reproduce: creep family {name} (F_c = {fc:.4f})")
+        run = intruder_run(L=L, force=base, wall_speed=w, mesh=mesh)
+        results[name] = creep_study(run, case, forces=forces, wall_speeds=speeds, critical_force=fc, log=log)
+    reference = "L24-default-W1e-05" if full else "L24-coarse-W1e-05"
+    return {"families": results, "reference": reference, **_figures(out, results, reference)}
+
+
+def _ladder(summary: dict, key: str):
+    t = summary[key]
+    return np.asarray(t["force_over_PaD"]), np.asarray(t["wall_speed"]), np.asarray(t["intruder_speed"])
+
+
+def _figures(out: Path, results: dict, reference: str) -> dict:
+    ref = results[reference]
+    case = out / "cases" / f"creep-{reference}"
+    shutil.copy(case / "fig3.png", out / "fig3.png")
+    shutil.copy(case / "wall_speed_ladder.csv", out / "fig3.csv")
+    mesh = reference.split("-")[1]
+    fig4 = []
+    for name, s in results.items():
+        if name.endswith(f"{mesh}-W1e-05"):
+            fig4.append((f"L/d = {s['L_over_d']:g}", *_ratio_ladder(s)))
+    plots.creep_against_force(out / "fig4.png", fig4, ratio=True)
+    shutil.copy(case / "force_ladder.csv", out / "fig4.csv")
+    _supplement(out, results)
+    numbers = {"creep_slope": ref["creep_slope"], "paper_creep_slope": PAPER_CREEP_SLOPE}
+    numbers.update(_figure_5(out, case, ref))
+    numbers["rate_independence"] = _rate_independence(ref)
+    return numbers
+
+
+def _supplement(out: Path, results: dict) -> None:
+    """Figs. S2b-c (the L/d = 24 families on every mesh) and S3 (every L and wall speed)."""
+    meshes = {n.split("-")[1]: s for n, s in results.items() if n.startswith("L24-") and n.endswith("W1e-05")}
+    if len(meshes) > 1:
+        curves = [(f"{m}", *_ladder(s, "wall_speed_ladder")[1:]) for m, s in meshes.items() if "wall_speed_ladder" in s]
+        plots.creep_against_wall_speed(out / "fig_s2b.png", curves, None, PAPER_CREEP_SLOPE)
+        curves = [(m, *_ratio_ladder(s)) for m, s in meshes.items()]
+        plots.creep_against_force(out / "fig_s2c.png", curves, ratio=True)
+    s3 = [(f"L/d = {s['L_over_d']:g}, W = {s['base_wall_speed']:g}", *_ratio_ladder(s))
+          for n, s in results.items() if "-default-" in n]
+    if len(s3) > 3:
+        plots.creep_against_force(out / "fig_s3.png", s3, ratio=True)
+
+
+def _ratio_ladder(s: dict):
+    f, _, v = _ladder(s, "force_ladder")
+    return f / s["critical_force_over_PaD"], v
+
+
+def _figure_5(out: Path, case: Path, ref: dict) -> dict:
+    """Fig. 5 from the reference family's points at F/F_c = 0.75 and 0.95 (wall speed 1e-5)."""
+    fc, w = ref["critical_force_over_PaD"], ref["base_wall_speed"]
+    cases, g = [], {}
+    for ratio in (0.75, 0.95):
+        d = point_dir(case, ratio * fc, w)
+        res = json.loads((d / "result.json").read_text())
+        near = np.genfromtxt(d / "near_field.csv", delimiter=",", names=True)
+        cases.append((f"F/F_c = {ratio}", near, res["radial_profile"]))
+        g[ratio] = res["fluidity_at_intruder"]
+    geo = res["config"]["geometry"]
+    plots.creep_fields(out / "fig5.png", cases, res["config"]["material"]["mu_s"],
+                       geo["inner_radius"] + geo["distance"], geo["inner_radius"])
+    return {"fluidity_ratio_095_075": g[0.95] / g[0.75], "paper_fluidity_ratio": PAPER_FLUIDITY_RATIO,
+            "fluidity_at_intruder": {str(k): v for k, v in g.items()}}
+
+
+def _rate_independence(ref: dict) -> dict:
+    """``V_c/(Omega R_i)`` at each wall speed of the ladder, relative to the fitted slope."""
+    _, w, v = _ladder(ref, "wall_speed_ladder")
+    slope = ref["creep_slope"]
+    return {f"{x:.3g}": float(abs(y) / x / slope - 1) for x, y in zip(w, v)}
