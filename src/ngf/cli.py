@@ -182,7 +182,8 @@ def _cmd_reproduce(args) -> int:
     from .studies.reproduce import reproduce
 
     out = Path(args.out or "out/reproduce")
-    summary = reproduce(out, full=args.full, log=(lambda m: None) if args.quiet else api._stderr)
+    summary = reproduce(out, full=args.full, log=(lambda m: None) if args.quiet else api._stderr,
+                        creep=not args.no_creep)
     print(json.dumps(summary, indent=1))
     print(f"report: {out / 'report.md'}")
     return 0
@@ -233,6 +234,7 @@ def build_parser() -> argparse.ArgumentParser:
     mode.add_argument("--full", action="store_true", help="all figures at paper resolution")
     r.add_argument("--out", default=None, help="output directory (default out/reproduce)")
     r.add_argument("--quiet", action="store_true")
+    r.add_argument("--no-creep", action="store_true", help="only Figs. S1, 2 (and S2a): skip the creep figures")
     return parser
 
 

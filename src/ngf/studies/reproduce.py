@@ -190,8 +190,12 @@ def _report(summary: dict) -> str:
     return "\n".join(lines)
 
 
-def reproduce(out: str | Path, full: bool = False, log=print) -> dict:
-    """Run the studies, write ``report.md``, ``summary.json`` and the figures to ``out``."""
+def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True) -> dict:
+    """Run the studies, write ``report.md``, ``summary.json`` and the figures to ``out``.
+
+    ``creep=False`` stops after Figs. S1, 2 (and S2a): the report says the creep figures
+    were not run.
+    """
     from .. import __version__
 
     out = Path(out)
@@ -206,7 +210,9 @@ def reproduce(out: str | Path, full: bool = False, log=print) -> dict:
         log(f"reproduce: Fig. 2 failed: {exc}")
         summary["fig_2"], summary["fig_2_error"] = {}, str(exc)
         summary["critical_force_over_PaD"] = None
-    if summary["critical_force_over_PaD"] is not None:
+    if not creep:
+        summary["creep_error"] = "not run (--no-creep)"
+    elif summary["critical_force_over_PaD"] is not None:
         from .creep_figures import figure_creep
 
         fcs = {k: v["critical_force_over_PaD"] for k, v in summary["fig_2"]["cases"].items()}
