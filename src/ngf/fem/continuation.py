@@ -41,7 +41,7 @@ def follow_path(
             total.merge(solve_at(trial))
         except ConvergenceError as exc:
             state.vec.data = saved
-            step /= 2
+            step = abs(trial - s) / 2  # half the distance that failed (the last step may be short)
             log(f"continuation: step to {trial:.4g} failed ({exc}); step now {step:.3g}")
             if step < min_step:
                 raise ConvergenceError(
