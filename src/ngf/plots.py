@@ -100,7 +100,10 @@ def creep_against_force(path: Path, curves, ratio: bool, drag=None):
     for label, f, v in curves:
         ax.semilogy(f, np.abs(v), "o-", ms=4, label=label)
     if drag is not None:
-        ax.semilogy(drag[0], np.abs(drag[1]), "--", color="k", lw=1, label="drag curve, wall at rest")
+        order = np.argsort(drag[0])
+        ax.semilogy(np.asarray(drag[0])[order], np.abs(np.asarray(drag[1]))[order], "--", color="k", lw=1,
+                    label="drag curve, wall at rest")
+        ax.set_xlim(min(np.min(c[1]) for c in curves) - 0.05, max(np.max(c[1]) for c in curves) + 0.1)
     ax.set_xlabel(r"$F/F_c$" if ratio else r"$F/(P_a D)$")
     ax.set_ylabel(r"$|V_c|\sqrt{\rho_s/P_a}$ (against the wall)")
     ax.legend(fontsize=8)

@@ -36,11 +36,12 @@ def plan(full: bool) -> dict:
     return families
 
 
-def figure_creep(out: Path, full: bool, critical_forces: dict, log) -> dict:
+def figure_creep(out: Path, full: bool, drag_cases: dict, log) -> dict:
     """Run (or reuse) the families, draw Figs. 3, 4, 5 (and S2b-c, S3), return the numbers.
 
-    ``critical_forces`` maps ``"L<L>-<mesh>"`` to ``F_c/(P_a D)`` from Fig. 2.
+    ``drag_cases`` maps ``"L<L>-<mesh>"`` to the Fig. 2 summaries (curve and ``F_c``).
     """
+    critical_forces = {k: v["critical_force_over_PaD"] for k, v in drag_cases.items()}
     from ..api import intruder_run
 
     results = {}
@@ -56,7 +57,8 @@ def figure_creep(out: Path, full: bool, critical_forces: dict, log) -> dict:
         run = intruder_run(L=L, force=base, wall_speed=w, mesh=mesh)
         results[name] = creep_study(run, case, forces=forces, wall_speeds=speeds, critical_force=fc, log=log)
     reference = "L24-default-W1e-05" if full else "L24-coarse-W1e-05"
-    return {"families": results, "reference": reference, **_figures(out, results, reference)}
+    drag = drag_cases.get("L24-" + reference.split("-")[1]) or next(iter(drag_cases.values()))
+    return {"families": results, "reference": reference, **_figures(out, results, reference, drag)}
 
 
 def _ladder(summary: dict, key: str):
@@ -64,7 +66,7 @@ def _ladder(summary: dict, key: str):
     return np.asarray(t["force_over_PaD"]), np.asarray(t["wall_speed"]), np.asarray(t["intruder_speed"])
 
 
-def _figures(out: Path, results: dict, reference: str) -> dict:
+def _figures(out: Path, results: dict, reference: str, drag: dict) -> dict:
     ref = results[reference]
     case = out / "cases" / f"creep-{reference}"
     shutil.copy(case / "fig3.png", out / "fig3.png")
@@ -74,7 +76,8 @@ def _figures(out: Path, results: dict, reference: str) -> dict:
     for name, s in results.items():
         if name.endswith(f"{mesh}-W1e-05"):
             fig4.append((f"L/d = {s['L_over_d']:g}", *_ratio_ladder(s)))
-    plots.creep_against_force(out / "fig4.png", fig4, ratio=True)
+    curve = (np.asarray(drag["force_over_PaD"]) / drag["critical_force_over_PaD"], np.asarray(drag["speed"]))
+    plots.creep_against_force(out / "fig4.png", fig4, ratio=True, drag=curve)
     shutil.copy(case / "force_ladder.csv", out / "fig4.csv")
     _supplement(out, results)
     numbers = {"creep_slope": ref["creep_slope"], "paper_creep_slope": PAPER_CREEP_SLOPE}

@@ -215,9 +215,8 @@ def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True
     elif summary["critical_force_over_PaD"] is not None:
         from .creep_figures import figure_creep
 
-        fcs = {k: v["critical_force_over_PaD"] for k, v in summary["fig_2"]["cases"].items()}
         try:
-            summary["creep"] = creep = figure_creep(out, full, fcs, log)
+            summary["creep"] = creep = figure_creep(out, full, summary["fig_2"]["cases"], log)
             summary["creep_slope"] = creep["creep_slope"]
             summary["fluidity_ratio_095_075"] = creep["fluidity_ratio_095_075"]
         except ConvergenceError as exc:
