@@ -110,3 +110,18 @@ def test_creep_cli_rejects_bad_input(argv, field, capsys, tmp_path):
     assert main(argv + ["--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert field in err and "Traceback" not in err
+
+
+def test_reversing_wall_and_force_reverses_the_creep(creep):
+    """The mirror image (wall clockwise, load counter-clockwise): the same creep speed along
+    the wall's motion, i.e. the lab-frame velocity reversed, same magnitude (the mesh is not
+    mirror-symmetric, so this also bounds its asymmetry)."""
+    _, v = creep
+    run = intruder_run(L=8.0, force=1.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, sense=-1, **SMALL)
+    pb = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
+    pb.cold_creep_solve(2.0)
+    assert pb.intruder_speed() == pytest.approx(v[2.0], rel=5e-3)
+    f = pb.forces()
+    assert f["multiplier"] == pytest.approx(2.0) and f["traction"] == pytest.approx(2.0, rel=0.03)
+    u = np.asarray(pb.velocity(pb.mesh(pb.centre[0] - 3.0, 0.0)))  # lab frame, between wall and intruder
+    assert u.ravel()[1] < 0  # the material moves clockwise with the reversed wall

@@ -175,6 +175,10 @@ class IntruderRun(BaseModel):
     intruder_fluidity: Literal["filled", "neumann"] = Field(
         "filled", description="fluidity solved inside the disc (paper) or zero flux on its boundary"
     )
+    sense: Literal[1, -1] = Field(
+        1, description="1: the inner wall turns counter-clockwise, the load points clockwise (the paper); "
+        "-1: both reversed (the mirror image; intruder_speed, along the wall's motion, is unchanged)"
+    )
     material: Material = Material()
     geometry: IntruderGeometry = IntruderGeometry()
     mesh: IntruderMesh = INTRUDER_MESH_PRESETS["default"]

@@ -67,7 +67,8 @@ class IntruderProblem:
         )
         self.state = GridFunction(self.space)
         self.centre = intruder_centre(g, g.distance)
-        self.load_direction = CoefficientFunction((0.0, -1.0))  # -e_theta at c = (R_c, 0)
+        self.sense = float(self.run.sense)  # -1: wall and load reversed (mirror image)
+        self.load_direction = CoefficientFunction((0.0, -self.sense))  # -sense e_theta at c = (R_c, 0)
         self.inverse_step = Parameter(0.0)
         self.pressure_coupling = Parameter(1.0)
         self.regularization = self.run.regularization  # the one in use (continuation may relax it)
@@ -190,7 +191,8 @@ class IntruderProblem:
 
         r = sqrt(x * x + y * y)
         e_theta = CoefficientFunction((-y / r, x / r))
-        set_boundary_values(self.state.components[U], (self.run.wall_speed / self.speed_scale) * e_theta, "inner")
+        wall = self.sense * self.run.wall_speed / self.speed_scale
+        set_boundary_values(self.state.components[U], wall * e_theta, "inner")
 
     def translation_start(self, decay_length: float = 2.0, stress_ratio: float = 0.385) -> None:
         """Drag start: the intruder's rigid translation decaying away from it, ``P = 1``, and
@@ -217,7 +219,7 @@ class IntruderProblem:
         velocity, fluidity, one_d = axisymmetric_fields(geo, self.run.material, self.run.wall_speed,
                                                         self.regularization.fluidity_floor)
         st = self.state
-        st.components[U].Set(velocity)
+        st.components[U].Set(self.sense * velocity)
         self.set_wall_velocity()
         st.components[P_].Set(1.0)
         st.components[G_].Set(fluidity)
@@ -433,8 +435,8 @@ class IntruderProblem:
         u, P, G = self.velocity, self.pressure, self.scaled_fluidity
         sigma = -P * Id(2) + 2 * law.viscosity(u, P, G) * Sym(grad(u))
         s = np.asarray(sigma(pts)).reshape(points, 2, 2)
-        traction_y = s[:, 1, 0] * nx + s[:, 1, 1] * ny  # (sigma n) . e_y ; e_F = -e_y
-        return float(np.sum(traction_y) * a * 2 * np.pi / points)
+        traction_y = s[:, 1, 0] * nx + s[:, 1, 1] * ny  # (sigma n) . e_y ; e_F = -sense e_y
+        return self.sense * float(np.sum(traction_y) * a * 2 * np.pi / points)
 
     def intruder_speed(self) -> float:
         """Normalized intruder speed, signed along the wall's direction of motion."""
