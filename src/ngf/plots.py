@@ -56,7 +56,7 @@ def drag_curve(path: Path, curves, paper_plateau: float, insets: dict, mu_s: flo
     ax.legend(loc="upper left", fontsize=8)
     ax.grid(alpha=0.3)
     for k, (speed, data) in enumerate(sorted(insets.items())):
-        inset = fig.add_axes([0.5 + 0.22 * k, 0.2, 0.2, 0.28])
+        inset = fig.add_axes([0.17 + 0.21 * k, 0.36, 0.19, 0.27])  # above the flat low-speed part
         x, y, mu = data["x_over_d"], data["y_over_d"], data["stress_ratio"]
         n = int(round(np.sqrt(len(x))))
         M = np.asarray(mu).reshape(n, n)

@@ -119,11 +119,11 @@ def acceptance(cases: dict[str, dict], reference: str) -> list[dict]:
     mesh = reference.split("-", 1)[1]
     for k, v in cases.items():
         if k != reference and k.endswith(f"-{mesh}"):
-            row("L independence", f"max |F/F_ref - 1| over the curve, {k} vs {reference}",
+            row("L independence", f"max abs(F/F_ref - 1) over the curve, {k} vs {reference}",
                 _max_relative_difference(v, ref), "L_independence")
     L = reference.split("-", 1)[0]
     if f"{L}-coarse" in cases and f"{L}-fine" in cases:
-        row("mesh", f"max |F_coarse/F_fine - 1| over the curve, {L}",
+        row("mesh", f"max abs(F_coarse/F_fine - 1) over the curve, {L}",
             _max_relative_difference(cases[f"{L}-coarse"], cases[f"{L}-fine"]), "mesh")
     def first_check(kind):
         """The first case that ran check ``kind``: (case name, speed key, outcome)."""
@@ -133,7 +133,7 @@ def acceptance(cases: dict[str, dict], reference: str) -> list[dict]:
     where, at, reg = first_check("regularization")
     if reg is not None:
         worst = max((abs(reg[k]) for k in ("x0.5", "x2") if reg.get(k) is not None), default=None)
-        row("regularization", f"max |F(x0.5 or x2)/F - 1|, {where} at {at}", worst, "regularization")
+        row("regularization", f"max abs(F(x0.5 or x2)/F - 1), {where} at {at}", worst, "regularization")
     where, at, fc = first_check("force_control")
     if fc is not None:
         row("force control", f"returned speed / {fc['speed']:.3g} - 1 (start {fc['start_speed']:.3g}), {where}",
@@ -142,6 +142,6 @@ def acceptance(cases: dict[str, dict], reference: str) -> list[dict]:
         "paper_critical_force")
     where, at, rough = first_check("rough_intruder")
     if rough is not None and rough.get("rough_force_over_PaD") is not None:
-        rows.append({"check": "rough intruder (bracket)", "what": f"F/(P_a D) with no slip, {where} at {at}",
+        rows.append({"check": "rough intruder (no slip)", "what": f"F/(P_a D) with no slip, {where} at {at}",
                      "measured": rough["rough_force_over_PaD"], "limit": None, "pass": None})
     return rows

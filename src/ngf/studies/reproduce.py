@@ -182,8 +182,9 @@ def _report(summary: dict) -> str:
         ],
         "",
         *([f"**Fig. 2 failed:** {summary['fig_2_error']}"] if summary.get("fig_2_error") else []),
-        "Why our F_c differs from 2.91: see docs/intruder.md (analysis of mesh, floor, cap and",
-        "intruder-fluidity variant).",
+        "Why our F_c differs from 2.91 and why the plateau is approached like V^(1/3): see",
+        "docs/intruder.md (mesh, L, regularization, intruder fluidity and surface measured; all move",
+        "F_c by under 8 %).",
         "",
         *_creep_report(summary),
     ]
