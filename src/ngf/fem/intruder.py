@@ -275,6 +275,8 @@ class IntruderProblem:
                 continue
             total.merge(rec)
             rho = rec.residual_history[-1]
+            if rho < self.run.solver.tolerance:  # converged in pseudo time: the steady solve finishes
+                break
             if prev is not None and np.isfinite(rho):
                 dtau = min(dtau * max(min(prev / rho, 4.0), 0.5), 1e9)
             prev = rho
@@ -356,6 +358,14 @@ class IntruderProblem:
         frozen = GridFunction(self.space.components[G_])
         frozen.vec.data = self.state.components[G_].vec
         total = self.newton(self.residual_form(frozen=frozen)).solve(label="stokes start")
+        saved = self.state.vec.CreateVector()
+        saved.data = self.state.vec
+        try:
+            total.merge(self.newton(self.form()).solve(label="free intruder"))
+        except ConvergenceError as exc:  # measured at L/d = 18 (coarse): stalls at 2e-2
+            self.log(f"Newton at F = 0 failed ({exc}); pseudo-transient continuation")
+            self.state.vec.data = saved
+            total.merge(self.solve_pseudo_transient(label="free intruder ptc"))
         total.merge(walk_force(self, force_over_PaD, first_step))
         self.record.merge(total)
         return total
