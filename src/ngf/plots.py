@@ -73,6 +73,19 @@ def drag_curve(path: Path, curves, paper_plateau: float, insets: dict, mu_s: flo
     plt.close(fig)
 
 
+CREEP_SPEED_LABEL = r"$|V_c|\sqrt{\rho_s/P_a}$ (against the wall)"
+
+
+def _finish(fig, path: Path, *axes) -> None:
+    """Legend and grid on ``axes``, then write the figure and free it."""
+    for ax in axes:
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
 def creep_against_wall_speed(path: Path, curves, slope, paper_slope: float):
     """Paper Fig. 3: ``|V_c|`` against ``Omega R_i`` (log-log) with the fitted and the paper's
     rate-independent lines ``|V_c| = slope Omega R_i``."""
@@ -85,12 +98,8 @@ def creep_against_wall_speed(path: Path, curves, slope, paper_slope: float):
         ax.loglog(line, slope * line, "-", lw=1, label=f"ngf: $V_c = {slope:.3g}\\,\\Omega R_i$")
     ax.loglog(line, paper_slope * line, "--", color="k", lw=1, label=f"paper: $V_c = {paper_slope:g}\\,\\Omega R_i$")
     ax.set_xlabel(r"$\Omega R_i\sqrt{\rho_s/P_a}$")
-    ax.set_ylabel(r"$|V_c|\sqrt{\rho_s/P_a}$ (against the wall)")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    ax.set_ylabel(CREEP_SPEED_LABEL)
+    _finish(fig, path, ax)
 
 
 def creep_against_force(path: Path, curves, ratio: bool, drag=None):
@@ -105,12 +114,8 @@ def creep_against_force(path: Path, curves, ratio: bool, drag=None):
                     label="drag curve, wall at rest")
         ax.set_xlim(min(np.min(c[1]) for c in curves) - 0.05, max(np.max(c[1]) for c in curves) + 0.1)
     ax.set_xlabel(r"$F/F_c$" if ratio else r"$F/(P_a D)$")
-    ax.set_ylabel(r"$|V_c|\sqrt{\rho_s/P_a}$ (against the wall)")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    ax.set_ylabel(CREEP_SPEED_LABEL)
+    _finish(fig, path, ax)
 
 
 def _yield_map(ax, data, mu_s: float, title: str) -> None:
@@ -143,8 +148,4 @@ def creep_fields(path: Path, cases, mu_s: float, centre_radius: float, inner_rad
         ax.semilogy(r[path_to] - inner_radius, g[path_to], label=label)
     ax.set_xlabel(r"$(r - R_i)/d$")
     ax.set_ylabel(r"$g\,d\sqrt{\rho_s/P_a}$")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _finish(fig, path, ax)
