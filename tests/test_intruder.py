@@ -183,4 +183,4 @@ def test_neumann_variant_solves_and_reports(tmp_path):
     outside = np.abs(r - pb.centre[0]) > 1.001
     assert np.all(np.isnan(g[inside])) and np.all(np.isfinite(g[outside]))
     res.write(tmp_path)
-    assert (tmp_path / "result.json").exists()
+    assert (tmp_path / "result.json").exists() and (tmp_path / "fields.png").stat().st_size > 10_000

@@ -245,11 +245,15 @@ def intruder_result(pb) -> Result:
     from .results import write_profile_csv
 
     near = pb.near_field()
+    profile = pb.radial_profile()
+    title = f"F/(P_a D) = {data['force_over_PaD']:.4g}, V = {data['intruder_speed']:.3g}, wall {run.wall_speed:g}"
     writers = {
         "fields.vtu": lambda path: write_vtu(pb, path),
         "near_field.csv": lambda path: write_profile_csv(path, near),
+        "fields.png": lambda path: plots.intruder_fields(path, near, profile, run.material.mu_s,
+                                                          run.geometry.inner_radius, title),
     }
-    return Result(data, pb.radial_profile(), writers, profile_key="radial_profile")
+    return Result(data, profile, writers, profile_key="radial_profile")
 
 
 def run_intruder(run, log=_stderr) -> Result:

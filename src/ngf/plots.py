@@ -149,3 +149,19 @@ def creep_fields(path: Path, cases, mu_s: float, centre_radius: float, inner_rad
     ax.set_xlabel(r"$(r - R_i)/d$")
     ax.set_ylabel(r"$g\,d\sqrt{\rho_s/P_a}$")
     _finish(fig, path, ax)
+
+
+def intruder_fields(path: Path, near: dict, profile: dict, mu_s: float, inner_radius: float, title: str = ""):
+    """One intruder run: ``mu`` around the intruder (``mu > mu_s`` black) and the fluidity
+    and ``mu`` on the radial line through its centre."""
+    fig, (a, b) = plt.subplots(1, 2, figsize=(9.0, 3.8))
+    _yield_map(a, near, mu_s, title)
+    r = np.asarray(profile["r_over_d"]) - inner_radius
+    b.semilogy(r, np.abs(np.asarray(profile["fluidity"], dtype=float)), label="fluidity")
+    b.set_xlabel(r"$(r - R_i)/d$")
+    b.set_ylabel(r"$g\,d\sqrt{\rho_s/P_a}$")
+    c = b.twinx()
+    c.plot(r, np.asarray(profile["stress_ratio"], dtype=float), color="C1", lw=1, label=r"$\mu$")
+    c.axhline(mu_s, color="C1", ls=":", lw=1)
+    c.set_ylabel(r"$\mu$ (dotted: $\mu_s$)")
+    _finish(fig, path, b)
