@@ -125,3 +125,29 @@ def test_reversing_wall_and_force_reverses_the_creep(creep):
     assert f["multiplier"] == pytest.approx(2.0) and f["traction"] == pytest.approx(2.0, rel=0.03)
     u = np.asarray(pb.velocity(pb.mesh(pb.centre[0] - 3.0, 0.0)))  # lab frame, between wall and intruder
     assert u.ravel()[1] < 0  # the material moves clockwise with the reversed wall
+
+
+def test_jacobian_is_the_derivative_of_the_residual(creep):
+    """Finite differences of the residual along a Newton step match the assembled Jacobian,
+    with the O(h) error of one-sided differences (measured 4.7e-4, 4.7e-5 at h = 1e-3, 1e-4):
+    the symbolic linearization of the full coupled creep system is exact."""
+    pb, _ = creep
+    free = np.array(list(pb.space.FreeDofs()), dtype=bool)
+    with trial(pb):
+        a, x = pb.form(), pb.state.vec
+        pb.set_force(2.05)
+        r0, r1, jv, d, x0 = (x.CreateVector() for _ in range(5))
+        a.AssembleLinearization(x)
+        a.Apply(x, r0)
+        d.data = a.mat.Inverse(pb.space.FreeDofs(), inverse="umfpack") * r0
+        a.mat.Mult(d, jv)
+        x0.data = x
+        errors = []
+        for h in (1e-3, 1e-4):
+            x.data = x0 + h * d
+            a.Apply(x, r1)
+            fd = (r1.FV().NumPy() - r0.FV().NumPy()) / h
+            errors.append(np.linalg.norm((fd - jv.FV().NumPy())[free]) / np.linalg.norm(jv.FV().NumPy()[free]))
+        x.data = x0
+    assert errors[1] < 1e-3
+    assert errors[0] / errors[1] == pytest.approx(10.0, rel=0.2)  # first-order: the error is the curvature
