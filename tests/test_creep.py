@@ -151,3 +151,12 @@ def test_jacobian_is_the_derivative_of_the_residual(creep):
         x.data = x0
     assert errors[1] < 1e-3
     assert errors[0] / errors[1] == pytest.approx(10.0, rel=0.2)  # first-order: the error is the curvature
+
+
+def test_ladder_work_is_in_the_record(creep):
+    """Results report ``pb.record``: a force step's Newton work must be added to it once."""
+    pb, _ = creep
+    with trial(pb):
+        before = pb.record.factorizations
+        rec = walk_force(pb, 1.8)
+        assert rec.factorizations > 0 and pb.record.factorizations == before + rec.factorizations

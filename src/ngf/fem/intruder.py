@@ -223,7 +223,7 @@ class IntruderProblem:
         self.set_wall_velocity()
         st.components[P_].Set(1.0)
         st.components[G_].Set(fluidity)
-        background = one_d.velocity(self.centre[0]) / self.speed_scale  # along +e_theta = -e_F
+        background = one_d.velocity(self.centre[0]) / self.speed_scale  # along the wall's motion, -e_F
         st.components[SPEED].vec[:] = -background
 
     # --- solves ---------------------------------------------------------------------------
@@ -255,7 +255,8 @@ class IntruderProblem:
 
         One Newton step per pseudo-time step; the step ``dtau`` grows with the ratio of
         successive residuals (switched evolution relaxation) until it exceeds 1e8, then the
-        steady system is solved by Newton to the tolerance.
+        steady system is solved by Newton to the tolerance. Like every step of a designed path,
+        not added to ``self.record``: the path (``cold_*_solve``) adds its total once.
         """
         total = NewtonRecord()
         augmented = self.newton(self.form(pseudo_time=True))
@@ -284,8 +285,19 @@ class IntruderProblem:
                 break
         self.inverse_step.Set(0.0)
         total.merge(self.newton(self.form()).solve(label=f"{label} newton"))
-        self.record.merge(total)
         return total
+
+    def newton_else_pseudo_transient(self, label: str) -> NewtonRecord:
+        """Newton on the steady system; if it fails, pseudo-transient continuation from the
+        same start (:meth:`solve_pseudo_transient`). Not added to ``self.record``."""
+        saved = self.state.vec.CreateVector()
+        saved.data = self.state.vec
+        try:
+            return self.newton(self.form()).solve(label=f"{label} newton")
+        except ConvergenceError as exc:
+            self.log(f"{label}: Newton failed ({exc}); pseudo-transient continuation")
+            self.state.vec.data = saved
+            return self.solve_pseudo_transient(label=f"{label} ptc")
 
     COLD_FLUIDITY_FLOOR = 1e-3  # relative floor of cold solves; lower floors are reached by continuation
 
@@ -311,14 +323,7 @@ class IntruderProblem:
         self.regularization = target.model_copy(update={"fluidity_floor": cold})
         self.translation_start()
         self.pressure_coupling.Set(0.0)
-        saved = self.state.vec.CreateVector()
-        saved.data = self.state.vec
-        try:  # at beta = 0 plain Newton often suffices; pseudo time is the fallback
-            total = self.newton(self.form()).solve(label="beta=0 newton")
-        except ConvergenceError as exc:
-            self.log(f"plain Newton at beta = 0 failed ({exc}); pseudo-transient continuation")
-            self.state.vec.data = saved
-            total = self.solve_pseudo_transient()
+        total = self.newton_else_pseudo_transient("beta=0")  # at beta = 0 plain Newton often suffices
 
         def at(beta):
             self.pressure_coupling.Set(beta)
@@ -358,16 +363,9 @@ class IntruderProblem:
         frozen = GridFunction(self.space.components[G_])
         frozen.vec.data = self.state.components[G_].vec
         total = self.newton(self.residual_form(frozen=frozen)).solve(label="stokes start")
-        saved = self.state.vec.CreateVector()
-        saved.data = self.state.vec
-        try:
-            total.merge(self.newton(self.form()).solve(label="free intruder"))
-        except ConvergenceError as exc:  # measured at L/d = 18 (coarse): stalls at 2e-2
-            self.log(f"Newton at F = 0 failed ({exc}); pseudo-transient continuation")
-            self.state.vec.data = saved
-            total.merge(self.solve_pseudo_transient(label="free intruder ptc"))
-        total.merge(walk_force(self, force_over_PaD, first_step))
+        total.merge(self.newton_else_pseudo_transient("free intruder"))  # PTC needed at L/d = 18 (coarse)
         self.record.merge(total)
+        total.merge(walk_force(self, force_over_PaD, first_step))  # adds itself to the record
         return total
 
     def release_cap(self, growth: float = 1.25, largest: float = 5.0) -> NewtonRecord:
@@ -516,57 +514,63 @@ class IntruderProblem:
         return {"max_stress_ratio": float(np.nanmax(mu)), "min_pressure": float(p.min())}
 
 
+def _walk(problem: IntruderProblem, set_parameter, start: float, stop: float, step: float, min_step: float,
+          label) -> NewtonRecord:
+    """Continue the converged state from ``start`` to ``stop`` in one parameter
+    (:func:`follow_path`): ``set_parameter(s)`` puts the problem at ``s``, then Newton on the
+    steady system. The work is added to ``problem.record`` (what results report)."""
+    from .continuation import follow_path
+
+    def at(s):
+        set_parameter(s)
+        return problem.newton(problem.form()).solve(label=label(s))
+
+    rec = follow_path(at, problem.state, start, stop, step, min_step, problem.log)
+    problem.record.merge(rec)
+    return rec
+
+
 def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: float = 0.5) -> NewtonRecord:
     """Force control: continue the current state to ``F/(P_a D)`` = ``force_over_PaD``.
 
     Starts with a solve at the present target force; steps are at most ``first_step`` in
     ``F/(P_a D)``, halved on failure down to 1/64 of it.
     """
-    from .continuation import follow_path
-
     D = problem.run.geometry.diameter
     current = problem.target_force.Get() / D if problem.force_control.Get() else 0.0
-
-    def at(force):
-        problem.set_force(force)
-        return problem.newton(problem.form()).solve(label=f"F/(P_a D)={force:.4g}")
-
-    return follow_path(at, problem.state, current, force_over_PaD, first_step, first_step / 64, problem.log)
+    return _walk(problem, problem.set_force, current, force_over_PaD, first_step, first_step / 64,
+                 lambda f: f"F/(P_a D)={f:.4g}")
 
 
 def walk_wall_speed(problem: IntruderProblem, wall_speed: float, max_decades_per_step: float = 0.5) -> NewtonRecord:
     """Creep at fixed force: continue a converged state to the wall speed ``wall_speed`` in
     ``log10 W`` (scale ``S = W``; the scaled fields of the last state are the predictor)."""
-    from .continuation import follow_path
 
-    current = np.log10(problem.run.wall_speed)
-
-    def at(log_w):
+    def set_wall_speed(log_w):
         w = 10.0**log_w
         problem.run = problem.run.model_copy(update={"wall_speed": w})
         problem.set_scale(w)
-        return problem.newton(problem.form()).solve(label=f"W={w:.3g}")
 
-    return follow_path(at, problem.state, current, np.log10(wall_speed), max_decades_per_step, 1 / 64, problem.log)
+    return _walk(problem, set_wall_speed, np.log10(problem.run.wall_speed), np.log10(wall_speed),
+                 max_decades_per_step, 1 / 64, lambda e: f"W={10.0**e:.3g}")
 
 
 def walk_speed(problem: IntruderProblem, speed: float, max_decades_per_step: float = 0.5) -> NewtonRecord:
     """Speed control: continue a converged drag state to ``speed`` in ``log10 V``, adaptively.
 
     The scaled fields (``u = v/V``, ``G = g/V``) of the last converged speed are the
-    predictor; a failed step is halved.
+    predictor; a failed step is halved. The stress-ratio cap is then released if it binds.
     """
-    from .continuation import follow_path
 
-    current = np.log10(problem.target_speed.Get() * problem.speed_scale)
-
-    def at(log_v):
+    def set_speed(log_v):
         v = 10.0**log_v
         problem.set_scale(v)
         problem.set_speed(v)
-        return problem.newton(problem.form()).solve(label=f"V={v:.3g}")
 
-    rec = follow_path(at, problem.state, current, np.log10(speed), max_decades_per_step, 1 / 64, problem.log)
-    rec.merge(problem.release_cap())
-    problem.record.merge(rec)
+    current = np.log10(problem.target_speed.Get() * problem.speed_scale)
+    rec = _walk(problem, set_speed, current, np.log10(speed), max_decades_per_step, 1 / 64,
+                lambda e: f"V={10.0**e:.3g}")
+    released = problem.release_cap()
+    problem.record.merge(released)
+    rec.merge(released)
     return rec
