@@ -360,9 +360,10 @@ def critical_force(run, log=_stderr) -> float:
     import json
 
     from . import __version__
+    from .config import INTRUDER_REGULARIZATION
 
     drag = run.model_copy(update={"wall_speed": 0.0, "force": None, "speed": CRITICAL_FORCE_SPEED,
-                                  "regularization": intruder_run(L=run.geometry.distance, speed=1.0).regularization})
+                                  "regularization": INTRUDER_REGULARIZATION})
     keyed = {k: v for k, v in drag.model_dump(mode="json").items() if k not in ("solver", "mesh_preset")}
     digest = hashlib.sha256(json.dumps({"run": keyed, "ngf": __version__}, sort_keys=True).encode()).hexdigest()[:16]
     path = critical_force_cache() / f"{digest}.json"

@@ -110,14 +110,14 @@ def _cmd_creep_curve(args) -> int:
         run = api.intruder_run(args.L, None, min(forces), args.wall_speed, args.mesh, **sections)
         kw = {"forces": forces}
     out = _output_dir(args, "out/creep-curve")
-    log = (lambda m: None) if args.quiet else api._stderr
+    log = _progress_log(args)
     print(json.dumps(creep_study(run, out, critical_force=fc, log=log, **kw), indent=1))
     return 0
 
 
 def _solve_and_write(args, solve, run, out: Path, headline) -> int:
     """Run ``solve(run)``, write its Result to ``out``, print one summary line."""
-    log = (lambda m: None) if args.quiet else api._stderr
+    log = _progress_log(args)
     result = solve(run, log=log)
     result.write(out)
     d = result.data
@@ -133,7 +133,7 @@ def _cmd_drag_curve(args) -> int:
 
     run = api.intruder_run(args.L, 1e-2, None, 0.0, args.mesh, **_intruder_sections(args))
     out = _output_dir(args, "out/drag-curve")
-    log = (lambda m: None) if args.quiet else api._stderr
+    log = _progress_log(args)
     summary = drag_study(run, out, speeds=args.speeds, log=log, checks=not args.no_checks)
     print(json.dumps(summary, indent=1))
     return 0
@@ -143,6 +143,11 @@ def _output_args(p) -> None:
     p.add_argument("--out", default=None, help="output directory")
     p.add_argument("--overwrite", action="store_true", help="replace results already in --out")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+def _progress_log(args):
+    """Progress lines to stderr, or nothing with ``--quiet``."""
+    return (lambda m: None) if args.quiet else api._stderr
 
 
 def _given(**kw) -> dict:
@@ -182,7 +187,7 @@ def _cmd_reproduce(args) -> int:
     from .studies.reproduce import reproduce
 
     out = Path(args.out or "out/reproduce")
-    summary = reproduce(out, full=args.full, log=(lambda m: None) if args.quiet else api._stderr,
+    summary = reproduce(out, full=args.full, log=_progress_log(args),
                         creep=not args.no_creep)
     print(json.dumps(summary, indent=1))
     print(f"report: {out / 'report.md'}")

@@ -73,6 +73,7 @@ def figure_2(out: Path, full: bool, log) -> dict:
     :func:`ngf.studies.drag.acceptance`.
     """
     from ..api import intruder_run
+    from ..model import Material
     from .drag import DEFAULT_SPEEDS, PAPER_CRITICAL_FORCE, acceptance, drag_study, summarize
 
     speeds = DEFAULT_SPEEDS if full else [10.0 ** -k for k in range(2, 8)]
@@ -97,11 +98,12 @@ def figure_2(out: Path, full: bool, log) -> dict:
         from .drag import insets
 
         plots.drag_curve(out / "fig2.png", curves, PAPER_CRITICAL_FORCE, insets(out / "cases" / f"fig2-{reference}"),
-                         0.3819, title="Fig. 2: drag, inner wall at rest")
+                         Material().mu_s, title="Fig. 2: drag, inner wall at rest")
     meshes = [(f"L/d = 24, {m}", np.array(results[f"L24-{m}"]["speed"]), np.array(results[f"L24-{m}"]["force_over_PaD"]))
               for m in ("coarse", "default", "fine") if f"L24-{m}" in results]
     if len(meshes) > 1:
-        plots.drag_curve(out / "fig_s2a.png", meshes, PAPER_CRITICAL_FORCE, {}, 0.3819, title="Fig. S2a: mesh study")
+        plots.drag_curve(out / "fig_s2a.png", meshes, PAPER_CRITICAL_FORCE, {}, Material().mu_s,
+                         title="Fig. S2a: mesh study")
     return {"cases": results, "acceptance": acceptance(results, reference), "reference": reference}
 
 
