@@ -42,23 +42,28 @@ def figure_creep(out: Path, full: bool, drag_cases: dict, log) -> dict:
     ``drag_cases`` maps ``"L<L>-<mesh>"`` to the Fig. 2 summaries (curve and ``F_c``).
     """
     critical_forces = {k: v["critical_force_over_PaD"] for k, v in drag_cases.items()}
-    from ..api import intruder_run
-
-    results = {}
-    for name, (L, mesh, w, ratios, speeds) in plan(full).items():
-        fc = critical_forces.get(f"L{L:g}-{mesh}") or critical_forces.get(f"L{L:g}-default")
-        case = out / "cases" / f"creep-{name}"
-        base = BASE_RATIO * fc
-        forces = [r * fc for r in ratios]
-        if (case / "summary.json").exists():
-            results[name] = summarize(case, base, w, forces, speeds)
-            continue
-        log(f"reproduce: creep family {name} (F_c = {fc:.4f})")
-        run = intruder_run(L=L, force=base, wall_speed=w, mesh=mesh)
-        results[name] = creep_study(run, case, forces=forces, wall_speeds=speeds, critical_force=fc, log=log)
+    results = {name: run_family(out, name, spec, critical_forces, log) for name, spec in plan(full).items()}
     reference = "L24-default-W1e-05" if full else "L24-coarse-W1e-05"
     drag = drag_cases.get("L24-" + reference.split("-")[1]) or next(iter(drag_cases.values()))
     return {"families": results, "reference": reference, **_figures(out, results, reference, drag)}
+
+
+def run_family(out: Path, name: str, spec: tuple, critical_forces: dict, log) -> dict:
+    """One family of :func:`plan` under ``out/cases/creep-<name>``, reused if its summary exists.
+
+    ``F_c`` is that of the same ``L`` and mesh, else of the same ``L`` on the default mesh.
+    """
+    from ..api import intruder_run
+
+    L, mesh, w, ratios, speeds = spec
+    fc = critical_forces.get(f"L{L:g}-{mesh}") or critical_forces.get(f"L{L:g}-default")
+    case = out / "cases" / f"creep-{name}"
+    base, forces = BASE_RATIO * fc, [r * fc for r in ratios]
+    if (case / "summary.json").exists():
+        return summarize(case, base, w, forces, speeds)
+    log(f"reproduce: creep family {name} (F_c = {fc:.4f})")
+    run = intruder_run(L=L, force=base, wall_speed=w, mesh=mesh)
+    return creep_study(run, case, forces=forces, wall_speeds=speeds, critical_force=fc, log=log)
 
 
 def _ladder(summary: dict, key: str):
