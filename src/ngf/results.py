@@ -107,6 +107,27 @@ def write_profile_csv(path: Path, profile: dict[str, np.ndarray]) -> None:
             w.writerow([f"{v:.10g}" for v in row])
 
 
+def write_curves_csv(path: Path, curves, x_name: str, y_name: str) -> None:
+    """A figure's data beside its PNG: one row per point, ``curve, <x_name>, <y_name>``.
+
+    ``curves``: ``(label, x, y)`` as the plotting functions take them.
+    """
+    rows = [(label, x, y) for label, xs, ys in curves for x, y in zip(np.asarray(xs), np.asarray(ys))]
+    lines = [f"curve,{x_name},{y_name}"] + [f'"{label}",{x:.10g},{y:.10g}' for label, x, y in rows]
+    atomic_write_text(Path(path), "\n".join(lines) + "\n")
+
+
+def write_html(path: Path, markdown_text: str, title: str) -> None:
+    """The Markdown report as a standalone HTML page (figures referenced by relative path)."""
+    import markdown
+
+    body = markdown.markdown(markdown_text, extensions=["tables"])
+    style = "body{font-family:sans-serif;max-width:70em;margin:2em auto}table{border-collapse:collapse}" \
+            "td,th{border:1px solid #bbb;padding:2px 6px}img{max-width:48%}"
+    atomic_write_text(Path(path), f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{title}</title>"
+                                  f"<style>{style}</style></head><body>{body}</body></html>\n")
+
+
 def read_velocity_profile(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """Read a measured profile: two columns ``(r - R_i)/d, v/(Omega R_i)``.
 

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import plots
+from ..results import write_curves_csv
 from .creep import PAPER_CREEP_SLOPE, creep_study, point_dir, summarize
 
 PAPER_FLUIDITY_RATIO = 6.0  # g at the intruder, F/F_c = 0.95 over 0.75 (Fig. 5b, "about six")
@@ -83,11 +84,12 @@ def _figures(out: Path, results: dict, reference: str, drag: dict) -> dict:
             fig4.append((f"L/d = {s['L_over_d']:g}", *_ratio_ladder(s)))
     curve = (np.asarray(drag["force_over_PaD"]) / drag["critical_force_over_PaD"], np.asarray(drag["speed"]))
     plots.creep_against_force(out / "fig4.png", fig4, ratio=True, drag=curve)
-    shutil.copy(case / "force_ladder.csv", out / "fig4.csv")
+    write_curves_csv(out / "fig4.csv", fig4 + [("drag, wall at rest", *curve)], "force_ratio", "intruder_speed")
     _supplement(out, results)
     numbers = {"creep_slope": ref["creep_slope"], "paper_creep_slope": PAPER_CREEP_SLOPE}
     numbers.update(_figure_5(out, case, ref))
-    numbers["rate_independence"] = _rate_independence(ref)
+    numbers["rate_independence"] = deviations = _rate_independence(ref)
+    numbers["rate_independent_up_to"] = rate_independent_up_to(deviations)
     return numbers
 
 
@@ -97,12 +99,15 @@ def _supplement(out: Path, results: dict) -> None:
     if len(meshes) > 1:
         curves = [(f"{m}", *_ladder(s, "wall_speed_ladder")[1:]) for m, s in meshes.items() if "wall_speed_ladder" in s]
         plots.creep_against_wall_speed(out / "fig_s2b.png", curves, None, PAPER_CREEP_SLOPE)
+        write_curves_csv(out / "fig_s2b.csv", curves, "wall_speed", "intruder_speed")
         curves = [(m, *_ratio_ladder(s)) for m, s in meshes.items()]
         plots.creep_against_force(out / "fig_s2c.png", curves, ratio=True)
+        write_curves_csv(out / "fig_s2c.csv", curves, "force_ratio", "intruder_speed")
     s3 = [(f"L/d = {s['L_over_d']:g}, W = {s['base_wall_speed']:g}", *_ratio_ladder(s))
           for n, s in results.items() if "-default-" in n]
     if len(s3) > 3:
         plots.creep_against_force(out / "fig_s3.png", s3, ratio=True)
+        write_curves_csv(out / "fig_s3.csv", s3, "force_ratio", "intruder_speed")
 
 
 def _ratio_ladder(s: dict):
@@ -123,8 +128,23 @@ def _figure_5(out: Path, case: Path, ref: dict) -> dict:
     geo = res["config"]["geometry"]
     plots.creep_fields(out / "fig5.png", cases, res["config"]["material"]["mu_s"],
                        geo["inner_radius"] + geo["distance"], geo["inner_radius"])
+    radial = [(label, np.asarray(p["r_over_d"]) - geo["inner_radius"], np.asarray(p["fluidity"], dtype=float))
+              for label, _, p in cases]
+    write_curves_csv(out / "fig5.csv", radial, "distance_over_d", "fluidity")
     return {"fluidity_ratio_095_075": g[0.95] / g[0.75], "paper_fluidity_ratio": PAPER_FLUIDITY_RATIO,
-            "fluidity_at_intruder": {str(k): v for k, v in g.items()}}
+            "fluidity_at_intruder": {str(k): v for k, v in g.items()},
+            "solver_settings": {k: res["config"][k] for k in ("solver", "regularization")}}
+
+
+def rate_independent_up_to(deviations: dict, within: float = 0.05) -> float | None:
+    """The largest wall speed below which every ``V_c/(Omega R_i)`` is within ``within`` of
+    the slope (the paper: nominally rate-independent for ``Omega R_i <~ 1e-3``)."""
+    largest = None
+    for w, d in sorted((float(k), v) for k, v in deviations.items()):
+        if abs(d) > within:
+            break
+        largest = w
+    return largest
 
 
 def _rate_independence(ref: dict) -> dict:

@@ -20,7 +20,7 @@ import numpy as np
 from .. import plots
 from ..api import annular_run, run_annular
 from ..errors import ConvergenceError
-from ..results import atomic_write_text
+from ..results import atomic_write_text, write_curves_csv, write_html
 
 
 
@@ -48,6 +48,7 @@ def figure_s1(out: Path, full: bool, log) -> dict:
     for m, r in runs.items():
         curves.append((f"2D {m} ({r['elements']} el.), 1e-5", np.array(r["profile"]["distance_over_d"]), np.array(r["profile"]["v_over_wall_speed"])))
     plots.velocity_profile(out / "fig_s1.png", curves, title="Fig. S1: annular shear, A = 1.8")
+    write_curves_csv(out / "fig_s1.csv", curves, "distance_over_d", "v_over_wall_speed")
     base = runs["default"]
     v_slow, v_fast = np.array(base["profile"]["v_over_wall_speed"]), np.array(fast["profile"]["v_over_wall_speed"])
     return {
@@ -94,6 +95,7 @@ def figure_2(out: Path, full: bool, log) -> dict:
     curves = [(f"L/d = {v['L_over_d']:g}, {k.split('-')[1]}", np.array(v["speed"]), np.array(v["force_over_PaD"]))
               for k, v in results.items() if k.endswith(reference.split("-")[1])]
     shutil.copy(out / "cases" / f"fig2-{reference}" / "fig2.png", out / "fig2.png")
+    write_curves_csv(out / "fig2.csv", curves, "speed", "force_over_PaD")
     if len(curves) > 1:  # all L on one figure, insets from the reference case
         from .drag import insets
 
@@ -104,6 +106,7 @@ def figure_2(out: Path, full: bool, log) -> dict:
     if len(meshes) > 1:
         plots.drag_curve(out / "fig_s2a.png", meshes, PAPER_CRITICAL_FORCE, {}, Material().mu_s,
                          title="Fig. S2a: mesh study")
+        write_curves_csv(out / "fig_s2a.csv", meshes, "speed", "force_over_PaD")
     return {"cases": results, "acceptance": acceptance(results, reference), "reference": reference}
 
 
@@ -131,11 +134,29 @@ def _creep_report(summary: dict) -> list[str]:
         f"| fluidity at the intruder, F/F_c = 0.95 over 0.75 | {creep['fluidity_ratio_095_075']:.2f} "
         f"({g['0.95']:.3e} / {g['0.75']:.3e}) | about 6 |",
         f"| V_c/(Omega R_i) relative to the slope, by wall speed | {rates} | linear up to ~1e-3 |",
+        f"| rate-independent range (every V_c/(Omega R_i) within 5 % of the slope) | "
+        f"Omega R_i <= {creep['rate_independent_up_to']:g} | Omega R_i <~ 1e-3 |",
         "",
+        *_settings(creep),
         "Speeds in the figures are magnitudes; the creep is against the wall's motion.",
         "Data: fig3.csv, fig4.csv; every point's result.json under cases/.",
         "",
     ]
+
+
+def _settings(creep: dict) -> list[str]:
+    """Mesh, solver settings and run time of every creep family (from its points' results)."""
+    rows = ["Creep families (mesh, size, wall time of the whole family):", "",
+            "| family | mesh | elements | DOFs | F_c used | run time |", "|---|---|---|---|---|---|"]
+    for name, s in creep["families"].items():
+        rows.append(f"| {name} | {s['mesh_preset']} | {s['elements']} | {s['dofs']} | "
+                    f"{s['critical_force_over_PaD']:.4f} | {s['seconds']:.0f} s |")
+    settings = creep.get("solver_settings")
+    if settings:
+        rows += ["", "Solver settings: " + ", ".join(f"{k} = {v}" for k, v in settings["solver"].items()),
+                 "", "Regularization (floors relative to the wall speed): "
+                 + ", ".join(f"{k} = {v:g}" for k, v in settings["regularization"].items())]
+    return rows + [""]
 
 
 def _report(summary: dict) -> str:
@@ -227,5 +248,7 @@ def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True
             summary["creep"], summary["creep_error"] = {}, str(exc)
     summary["seconds"] = time.perf_counter() - t0
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
-    atomic_write_text(out / "report.md", _report(summary))
+    report = _report(summary)
+    atomic_write_text(out / "report.md", report)
+    write_html(out / "report.html", report, "ngf reproduction of Henann & Kamrin")
     return summary
