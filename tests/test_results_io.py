@@ -1,5 +1,6 @@
 """The I/O layer: Result files and the drag-curve summary, on synthetic records (no solve)."""
 
+import csv
 import json
 
 import numpy as np
@@ -82,3 +83,21 @@ def test_acceptance_table_measures_each_check():
     assert by["regularization"]["measured"] == 0.006 and not by["regularization"]["pass"]  # limit 0.5 %
     assert by["force control"]["pass"]
     assert by["F_c vs paper"]["measured"] == pytest.approx(0.0) and by["F_c vs paper"]["pass"]
+
+
+def test_figure_data_csv_and_html_report(tmp_path):
+    from ngf.results import write_curves_csv, write_html
+
+    write_curves_csv(tmp_path / "fig.csv", [("a, b", [1.0, 2.0], [3.0, 4.0]), ("c", [5.0], [6.0])], "x", "y")
+    rows = list(csv.DictReader(open(tmp_path / "fig.csv")))
+    assert [r["curve"] for r in rows] == ["a, b", "a, b", "c"] and [float(r["y"]) for r in rows] == [3.0, 4.0, 6.0]
+    write_html(tmp_path / "r.html", "# T\n\n| a | b |\n|---|---|\n| 1 | 2 |\n\n![F](fig.png)\n", "T")
+    html = (tmp_path / "r.html").read_text()
+    assert "<table>" in html and '<img alt="F" src="fig.png"' in html and "<h1>T</h1>" in html
+
+
+def test_rate_independent_range():
+    from ngf.studies.creep_figures import rate_independent_up_to
+
+    assert rate_independent_up_to({"1e-06": 0.035, "1e-05": 0.012, "0.0001": -0.045, "0.001": -0.151}) == 1e-4
+    assert rate_independent_up_to({"1e-06": 0.2, "1e-05": 0.0}) is None
