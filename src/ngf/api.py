@@ -98,6 +98,8 @@ def _annular_1d(run: AnnularRun) -> Result:
         "method": "Chebyshev collocation (48 points a piece) + Brent root of the wall speed",
         "newton_iterations": 0,
         "residual_history": [],
+        "convergence": {"converged": True, "criterion": "Brent root of the log wall-speed mismatch in log(mu_w - mu_s) (xtol, rtol 1e-14) "
+                        "of a Chebyshev collocation solution"},
         "dofs": 49 * len(sol.fluidity.coefficients),
         "elements": len(sol.fluidity.coefficients),
         "timings": {"total": time.perf_counter() - t0},
@@ -132,6 +134,7 @@ def _annular_2d(run: AnnularRun, log) -> Result:
         ),
         "newton_iterations": rec.iterations,
         "residual_history": rec.residual_history,
+        "convergence": rec.convergence(run.solver),
         "step_lengths": rec.step_lengths,
         "factorizations": rec.factorizations,
         "dofs": sol.state.space.ndof,
@@ -157,22 +160,20 @@ def calibrate(profile_csv: str | Path, wall_speed: float = 1e-5, **material) -> 
 
 
 def write_calibration(fit: dict, out_dir: str | Path) -> None:
-    """Write ``calibration.json`` and ``calibration.png`` (data and fitted profile)."""
+    """Write ``calibration.png`` (data and fitted profile), then ``calibration.json``, atomically."""
     from .model import Material
-    from .results import atomic_write_text
+    from .results import atomic_path, atomic_write_text
 
     out_dir = Path(out_dir)
-    atomic_write_text(out_dir / "calibration.json", __import__("json").dumps(fit, indent=1))
     mat = Material(**{**fit["material"], "A": fit["A"]})
     sol = axisym.solve_axisymmetric(fit["wall_speed"], mat)
     x = np.linspace(0, 40, 400)
     data = fit["data"]
-    plots.velocity_profile(
-        out_dir / "calibration.png",
-        [(f"1D model, A = {fit['A']:.3f}", x, sol.velocity_over_wall_speed(sol.inner_radius + x))],
-        points=("data", np.array(data["distance_over_d"]), np.array(data["v_over_wall_speed"])),
-        title="calibration of the nonlocal amplitude A",
-    )
+    curve = [(f"1D model, A = {fit['A']:.3f}", x, sol.velocity_over_wall_speed(sol.inner_radius + x))]
+    with atomic_path(out_dir / "calibration.png") as png:
+        plots.velocity_profile(png, curve, points=("data", np.array(data["distance_over_d"]), np.array(data["v_over_wall_speed"])),
+                               title="calibration of the nonlocal amplitude A")
+    atomic_write_text(out_dir / "calibration.json", __import__("json").dumps(fit, indent=1))  # last: marks completion
 
 
 # --- intruder ---------------------------------------------------------------------------
@@ -182,10 +183,10 @@ COLD_DRAG_SPEED = 1e-2  # drag solves start here (rate-dependent, widely fluidiz
 
 def intruder_run(L: float = 24.0, speed=None, force=None, wall_speed: float = 0.0, mesh: str = "default", **sections):
     """Build a validated :class:`IntruderRun` (``speed`` = ``V sqrt(rho_s/P_a)``, ``force`` = ``F/(P_a D)``)."""
-    from .config import CREEP_REGULARIZATION, INTRUDER_MESH_PRESETS, INTRUDER_REGULARIZATION, IntruderRun
+    from .config import INTRUDER_MESH_PRESETS, IntruderRun, default_regularization
     from .errors import InputError
 
-    base = INTRUDER_REGULARIZATION if not wall_speed else CREEP_REGULARIZATION
+    base = default_regularization(wall_speed)
     sections["regularization"] = {**base.model_dump(), **sections.get("regularization", {})}
     settings = sections.pop("mesh_settings", None)
     if settings is None and mesh not in INTRUDER_MESH_PRESETS:
@@ -237,7 +238,7 @@ def intruder_result(pb) -> Result:
         "intruder_fluidity": run.intruder_fluidity, "fluidity_at_intruder": pb.fluidity_at_intruder(),
         **pb.extremes(), "stress_ratio_cap_active": None, "speed_scale": pb.speed_scale,
         "newton_iterations": rec.iterations, "residual_history": rec.residual_history,
-        "factorizations": rec.factorizations, "dofs": pb.space.ndof, "elements": pb.mesh.ne,
+        "convergence": rec.convergence(run.solver), "factorizations": rec.factorizations, "dofs": pb.space.ndof, "elements": pb.mesh.ne,
         "timings": {**pb.timings, **rec.timings}, "config": run.model_dump(), **provenance(),
     }
     data["stress_ratio_cap"] = pb.regularization.stress_ratio_cap

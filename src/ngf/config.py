@@ -8,14 +8,30 @@ the field.
 
 from __future__ import annotations
 
+import math
+import tomllib
+from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError, model_validator
+from pydantic_core import PydanticCustomError
 
 from .errors import InputError
 from .model import Material
 
 _STRICT = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+MIN_ELEMENTS_AROUND_INTRUDER = 16  # pi D / intruder_size: fewer cannot resolve the surface flow
+
+
+def out_of_range(field: str, value, allowed: str) -> PydanticCustomError:
+    """A cross-field violation that names its ``field`` (relative to the model raising it).
+
+    Raised from a model validator; :func:`validate` turns it into the line
+    ``<model>.<field> = <value> is not allowed: <allowed>``.
+    """
+    return PydanticCustomError("out_of_range", "{field} = {value} is not allowed: {allowed}",
+                               {"field": field, "value": value, "allowed": allowed})
 
 
 class AnnulusGeometry(BaseModel):
@@ -28,10 +44,8 @@ class AnnulusGeometry(BaseModel):
     @model_validator(mode="after")
     def _gap(self):
         if not self.outer_radius >= self.inner_radius + 4.0:
-            raise ValueError(
-                f"outer_radius must exceed inner_radius + 4 (= {self.inner_radius + 4:g}) d, "
-                f"got {self.outer_radius:g}"
-            )
+            raise out_of_range("outer_radius", self.outer_radius,
+                               f">= inner_radius + 4 = {self.inner_radius + 4:g} (R_o/d, a gap of at least 4 d)")
         return self
 
 
@@ -119,6 +133,18 @@ class AnnularRun(BaseModel):
     regularization: Regularization = Regularization()
     solver: SolverSettings = SolverSettings()
 
+    @model_validator(mode="after")
+    def _cap_above_yield(self):
+        return _check_cap(self)
+
+
+def _check_cap(run):
+    """The stress-ratio cap of the 2D flow rule must lie above the material's ``mu_s``."""
+    if getattr(run, "dim", 2) == 2 and not run.regularization.stress_ratio_cap > run.material.mu_s:
+        raise out_of_range("regularization.stress_ratio_cap", run.regularization.stress_ratio_cap,
+                           f"> material.mu_s = {run.material.mu_s:g}")
+    return run
+
 
 class IntruderGeometry(AnnulusGeometry):
     """The annulus with a rigid, frictionless circular intruder centred ``L`` from the inner wall."""
@@ -134,10 +160,10 @@ class IntruderGeometry(AnnulusGeometry):
         if inner_gap < gap or outer_gap < gap:
             lo = gap + self.diameter / 2
             hi = self.outer_radius - self.inner_radius - gap - self.diameter / 2
-            raise ValueError(
-                f"distance L = {self.distance:g} d puts the intruder within {gap:g} d of a wall; "
-                f"allowed: {lo:g} <= L <= {hi:g} for D = {self.diameter:g}"
-            )
+            allowed = (f"{lo:g} <= L <= {hi:g} for D = {self.diameter:g} in this annulus (a clear layer of "
+                       f"{gap:g} d between the intruder and each wall)" if lo <= hi else
+                       f"none: D = {self.diameter:g} does not fit between the walls with {gap:g} d to spare")
+            raise out_of_range("distance", self.distance, allowed)
         return self
 
 
@@ -192,9 +218,28 @@ class IntruderRun(BaseModel):
 
     @model_validator(mode="after")
     def _control(self):
+        """Drag: the wall at rest, the speed given; creep: the wall turning, the force given."""
         if (self.speed is None) == (self.force is None):
-            raise ValueError("give exactly one of speed (V sqrt(rho_s/P_a)) or force (F/(P_a D))")
+            raise out_of_range("speed", self.speed, "give exactly one of speed (V sqrt(rho_s/P_a)) or force (F/(P_a D))")
+        if self.speed is not None and self.wall_speed != 0:
+            raise out_of_range("wall_speed", self.wall_speed, "0 with speed control (drag); a turning wall needs force control")
+        if self.force is not None and self.wall_speed == 0:
+            raise out_of_range("wall_speed", self.wall_speed, "> 0 with force control (creep); with the wall at rest give speed")
         return self
+
+    @model_validator(mode="after")
+    def _resolved(self):
+        """At least MIN_ELEMENTS_AROUND_INTRUDER elements on the intruder circumference."""
+        largest = math.pi * self.geometry.diameter / MIN_ELEMENTS_AROUND_INTRUDER
+        if self.mesh.intruder_size > largest:
+            raise out_of_range("mesh.intruder_size", self.mesh.intruder_size,
+                               f"<= pi D/{MIN_ELEMENTS_AROUND_INTRUDER} = {largest:.3g} d for D = "
+                               f"{self.geometry.diameter:g} (at least {MIN_ELEMENTS_AROUND_INTRUDER} elements around the intruder)")
+        return self
+
+    @model_validator(mode="after")
+    def _cap_above_yield(self):
+        return _check_cap(self)
 
 
 def mesh_preset(name: str) -> MeshSettings:
@@ -204,11 +249,149 @@ def mesh_preset(name: str) -> MeshSettings:
     return MESH_PRESETS[name]
 
 
-def validate(model: type[BaseModel], data: dict) -> BaseModel:
-    """Build ``model`` from ``data``; any schema violation becomes one InputError."""
+def default_regularization(wall_speed: float) -> Regularization:
+    """The regularization an intruder run starts from: drag floors with the wall at rest,
+    the annular ones when it turns (creep)."""
+    return INTRUDER_REGULARIZATION if not wall_speed else CREEP_REGULARIZATION
+
+
+class RelativeLoad(BaseModel):
+    """Force control relative to the critical force: ``F = force_ratio * F_c``."""
+
+    model_config = _STRICT
+    force_ratio: float | None = Field(None, gt=0, le=20, description="F/F_c, in (0, 20]")
+    critical_force: float | None = Field(None, gt=0, le=50, description="F_c/(P_a D), in (0, 50]")
+
+
+class Sweep(BaseModel):
+    """A ladder in one control of an intruder run, every point validated as a run of its own:
+    ``speed`` (Fig. 2, drag), ``force`` (Fig. 4) or ``wall_speed`` (Fig. 3) of creep."""
+
+    model_config = _STRICT
+    parameter: Literal["speed", "force", "wall_speed"] = Field(description="the control that is swept")
+    values: list[float] = Field(min_length=1, max_length=200, description="its values, in the run's units and range")
+
+
+def sweep_runs(run: "IntruderRun", parameter: str, values) -> list["IntruderRun"]:
+    """One validated run per value of ``parameter``; the first bad value is an InputError."""
+    base = run.model_dump()
+    return [validate(type(run), {**base, parameter: v}) for v in values]
+
+
+RUN_KINDS = {"annular": AnnularRun, "intruder": IntruderRun}
+_INTRUDER_KEYS = {"speed", "force", "intruder_fluidity", "sense"}
+
+
+def run_kind(data: dict) -> str:
+    """``annular`` or ``intruder``: the ``kind`` key if given, else what the keys imply."""
+    if "kind" in data:
+        return data["kind"]
+    nested = {*data.get("geometry", {}), *data.get("mesh", {})} if all(
+        isinstance(data.get(k, {}), dict) for k in ("geometry", "mesh")) else set()
+    if _INTRUDER_KEYS & data.keys() or {"distance", "diameter", "intruder_size"} & nested:
+        return "intruder"
+    return "annular"
+
+
+def read_toml(path: str | Path) -> dict:
+    """The tables of a TOML file; an unreadable file or a syntax error is an InputError."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("config file", str(path), "an existing TOML file")
+    try:
+        return tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"config file {path.name}", str(path), f"valid TOML ({exc})") from None
+
+
+def run_from_dict(data: dict) -> tuple[BaseModel, "Sweep | None"]:
+    """A run (and its sweep, if the ``sweep`` table is present) from a file's tables.
+
+    The tables are those of ``result.json``'s ``config``: top-level controls and the sections
+    ``material``, ``geometry``, ``mesh``, ``regularization``, ``solver``. An optional ``kind``
+    (``annular`` or ``intruder``) says which run; otherwise the keys imply it. A missing
+    ``mesh`` comes from ``mesh_preset``; a missing ``regularization`` of an intruder run is
+    the default for its wall speed. Every problem found is one line of the InputError.
+    """
+    data = dict(data)
+    kind = run_kind(data)
+    data.pop("kind", None)
+    if kind not in RUN_KINDS:
+        raise InputError("kind", kind, f"one of {', '.join(RUN_KINDS)}")
+    sweep_data = data.pop("sweep", None)
+    presets = INTRUDER_MESH_PRESETS if kind == "intruder" else MESH_PRESETS
+    preset = data.get("mesh_preset", "default")
+    if preset is not None and preset not in presets:
+        raise InputError("mesh_preset", preset, f"one of {', '.join(presets)}")
+    if preset is not None and isinstance(data.get("mesh", {}), dict):
+        mesh = {**presets[preset].model_dump(), **data.get("mesh", {})}
+        data["mesh"], data["mesh_preset"] = mesh, preset if mesh == presets[preset].model_dump() else None
+    if kind == "intruder" and isinstance(data.get("regularization", {}), dict):
+        wall = data.get("wall_speed", 0.0)
+        base = default_regularization(wall if isinstance(wall, (int, float)) else 0.0)
+        data["regularization"] = {**base.model_dump(), **data.get("regularization", {})}
+    run = validate(RUN_KINDS[kind], data)
+    if sweep_data is None:
+        return run, None
+    if kind != "intruder":
+        raise InputError("sweep", sweep_data, "a sweep of an intruder run (speed, force or wall_speed)")
+    sweep = validate(Sweep, sweep_data, prefix="sweep.")
+    sweep_runs(run, sweep.parameter, sweep.values)
+    return run, sweep
+
+
+def load_run(path: str | Path) -> tuple[BaseModel, "Sweep | None"]:
+    """Read and validate a run file (TOML); see :func:`run_from_dict`."""
+    return run_from_dict(read_toml(path))
+
+
+def schema() -> dict:
+    """JSON schemas of every run kind and of the sweep table (units and ranges in descriptions)."""
+    return {"annular": AnnularRun.model_json_schema(), "intruder": IntruderRun.model_json_schema(),
+            "sweep": Sweep.model_json_schema()}
+
+
+def validate(model: type[BaseModel], data: dict, prefix: str = "") -> BaseModel:
+    """Build ``model`` from ``data``; every schema violation becomes one line of an InputError.
+
+    Each line names the field (dotted path), the value and the allowed range: pydantic's
+    message followed by the field's description, which states units and range.
+    """
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        err = exc.errors()[0]
-        loc = ".".join(str(p) for p in err["loc"]) or model.__name__
-        raise InputError(loc, err.get("input"), err["msg"]) from None
+        problems = [_problem(model, err, prefix) for err in exc.errors()]
+        raise InputError(*problems[0], more=problems[1:]) from None
+
+
+def _problem(model: type[BaseModel], err: dict, prefix: str) -> tuple[str, object, str]:
+    """(field, value, allowed) of one pydantic error."""
+    loc = [str(p) for p in err["loc"]]
+    if err["type"] == "out_of_range":
+        ctx = err["ctx"]
+        return prefix + ".".join([*loc, ctx["field"]]), ctx["value"], ctx["allowed"]
+    field = prefix + (".".join(loc) or model.__name__)
+    if err["type"] == "extra_forbidden":
+        parent = _field_model(model, loc[:-1])
+        names = ", ".join(parent.model_fields) if parent else "see `ngf config schema`"
+        return field, err.get("input"), f"unknown field; allowed here: {names}"
+    description = _description(model, loc)
+    allowed = err["msg"] + (f" ({description})" if description else "")
+    return field, err.get("input"), allowed
+
+
+def _field_model(model, loc):
+    """The pydantic model class reached by following ``loc`` from ``model`` (or None)."""
+    for part in loc:
+        info = model.model_fields.get(part) if isinstance(model, type) and issubclass(model, BaseModel) else None
+        if info is None:
+            return None
+        model = info.annotation
+    return model if isinstance(model, type) and issubclass(model, BaseModel) else None
+
+
+def _description(model, loc) -> str | None:
+    """The description of the field at ``loc`` (units and range), if any."""
+    parent = _field_model(model, loc[:-1]) if loc else None
+    info = parent.model_fields.get(loc[-1]) if parent else None
+    return info.description if info else None

@@ -4,14 +4,22 @@ from __future__ import annotations
 
 
 class InputError(ValueError):
-    """A user-supplied value is malformed or outside its allowed range.
+    """One or more user-supplied values are malformed or outside their allowed ranges.
 
-    The message names the field, the value and the allowed range, in one line.
+    Each problem is one line naming the field, the value and the allowed range;
+    ``problems`` holds them as ``(field, value, allowed)`` (the first also as ``field``,
+    ``value``, ``allowed``).
     """
 
-    def __init__(self, field: str, value, allowed: str):
+    def __init__(self, field: str, value, allowed: str, more: list[tuple] = ()):
         self.field, self.value, self.allowed = field, value, allowed
-        super().__init__(f"{field} = {value!r} is not allowed: {allowed}")
+        self.problems = [(field, value, allowed), *more]
+        super().__init__("\n".join(f"{f} = {v!r} is not allowed: {a}" for f, v, a in self.problems))
+
+    @property
+    def lines(self) -> list[str]:
+        """One line per problem."""
+        return str(self).splitlines()
 
 
 class ConvergenceError(RuntimeError):

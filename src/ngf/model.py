@@ -56,9 +56,11 @@ class Material(BaseModel):
 
     ``mu_s`` static yield stress ratio, ``b`` rate-sensitivity of the local ``mu(I)`` law,
     ``A`` nonlocal amplitude (dimensionless), ``d`` grain diameter [m], ``rho_s`` grain
-    density [kg/m^3]. Defaults: glass beads (Jop et al. 2005; Henann & Kamrin 2013), with the
-    2D amplitude ``A = 1.8`` of the creep study (0.48 is the 3D value). ``d`` and ``rho_s``
-    only matter when converting to dimensional units at the edges.
+    density [kg/m^3], ``P_a`` confining pressure [Pa]. Defaults: glass beads (Jop et al. 2005;
+    Henann & Kamrin 2013), with the 2D amplitude ``A = 1.8`` of the creep study (0.48 is the
+    3D value). ``d``, ``rho_s`` and ``P_a`` are the units (:mod:`ngf.units`): they only matter
+    when converting to dimensional values at the edges; their ranges keep the model's
+    assumptions (dry, rigid, non-cohesive grains) plausible.
     """
 
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
@@ -66,8 +68,9 @@ class Material(BaseModel):
     mu_s: float = Field(0.3819, gt=0, lt=1, description="static yield stress ratio, in (0, 1)")
     b: float = Field(0.9377, gt=0, lt=100, description="local rate sensitivity, in (0, 100)")
     A: float = Field(1.8, gt=0, lt=100, description="nonlocal amplitude, in (0, 100)")
-    d: float = Field(1.0e-3, gt=0, description="grain diameter [m], > 0")
-    rho_s: float = Field(2450.0, gt=0, description="grain density [kg/m^3], > 0")
+    d: float = Field(1.0e-3, gt=0, le=1, description="grain diameter [m], in (0, 1]")
+    rho_s: float = Field(2450.0, gt=0, le=1e5, description="grain density [kg/m^3], in (0, 1e5]")
+    P_a: float = Field(1.0e3, gt=0, le=1e9, description="confining pressure [Pa], in (0, 1e9] (rigid grains)")
 
 
 GLASS_BEADS = Material()

@@ -2,7 +2,8 @@
 
 A Result is written only for a converged solve. Files go to a temporary folder beside the
 target and are moved into place one by one with ``os.replace`` (atomic on POSIX), so an
-interrupted run never leaves a half-written file under its final name.
+interrupted run never leaves a half-written file under its final name; ``result.json`` is
+moved last, so a folder holding it holds the whole result.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import os
 import platform
 import shutil
 import tempfile
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -69,7 +71,7 @@ class Result:
             write_profile_csv(tmp / "profile.csv", self.profile)
             for name, writer in {**self.writers, **(extra or {})}.items():
                 writer(tmp / name)
-            for item in tmp.iterdir():
+            for item in sorted(tmp.iterdir(), key=lambda p: p.name == "result.json"):
                 os.replace(item, out_dir / item.name)
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
@@ -88,14 +90,30 @@ def _json_list(values) -> list:
     return [None if v is None or not np.isfinite(v) else float(v) for v in np.asarray(values, dtype=float)]
 
 
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder."""
+@contextmanager
+def atomic_path(path: Path):
+    """Yield a temporary path beside ``path``; on success it is renamed to ``path``.
+
+    On any failure (including Ctrl-C) the temporary file is removed and ``path`` is
+    untouched. The temporary name keeps the suffix, so writers that choose a format by it
+    (``savefig``) still work.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".ngf-tmp-", dir=path.parent)
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
+    fd, tmp = tempfile.mkstemp(prefix=".ngf-tmp-", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
 
 
 def write_profile_csv(path: Path, profile: dict[str, np.ndarray]) -> None:

@@ -27,6 +27,7 @@ class NewtonRecord:
     """What a Newton solve did: residuals, step lengths, linear solves and timings."""
 
     converged: bool = False
+    final_residual: float | None = None  # the scaled residual that met the tolerance
     iterations: int = 0
     residual_history: list[float] = field(default_factory=list)
     step_lengths: list[float] = field(default_factory=list)
@@ -44,6 +45,19 @@ class NewtonRecord:
         for k, v in other.timings.items():
             self.timings[k] = self.timings.get(k, 0.0) + v
         self.converged = other.converged
+        if other.final_residual is not None:
+            self.final_residual = other.final_residual
+
+    def convergence(self, settings: SolverSettings) -> dict:
+        """The criterion a result was accepted by and what was achieved (for ``result.json``)."""
+        return {
+            "converged": self.converged,
+            "criterion": "max over free DOFs of |R_i / s_i| < tolerance (each row scaled by the "
+            "Jacobian diagonal, pressure and multiplier rows by their test-function integrals)",
+            "tolerance": settings.tolerance,
+            "final_residual": self.final_residual,
+            "max_iterations_per_solve": settings.max_iterations,
+        }
 
 
 class Newton:
@@ -117,7 +131,7 @@ class Newton:
             if not np.isfinite(rho):
                 raise ConvergenceError(f"{label}: residual is not finite", rec.residual_history)
             if rho < s.tolerance:
-                rec.converged = True
+                rec.converged, rec.final_residual = True, rho
                 return rec
             if it == cap:
                 break
@@ -130,10 +144,12 @@ class Newton:
             rec.timings["factorization"] += t1 - t0
             rec.timings["solve"] += t2 - t1
             x_old.data = x
-            alpha, rho_new = 1.0, np.inf
+            alpha, rho_new, rejected = 1.0, np.inf, 0
             while alpha >= s.min_step:
                 x.data = x_old - alpha * dx
-                if self.admissible(self.x):
+                if not self.admissible(self.x):
+                    rejected += 1  # non-finite, or non-positive pressure: cut the step back
+                else:
                     rho_new, merit_new = self.residual_norms(scale)
                     if _DEBUG:
                         self.log(f"  line search alpha={alpha:.3g}: max {rho_new:.3e} merit {merit_new:.3e} (from {merit:.3e})")
@@ -142,11 +158,12 @@ class Newton:
                 alpha /= 2
             else:
                 x.data = x_old
-                self.log(f"{label} it {it + 1}: line search failed (residual {rho:.3e}, merit {merit:.3e})")
-                raise ConvergenceError(
-                    f"{label}: line search found no decrease below step {s.min_step}",
-                    rec.residual_history,
-                )
+                why = (f"every trial step down to {s.min_step:g} left the admissible range "
+                       f"(non-finite values or non-positive pressure)" if not np.isfinite(rho_new)
+                       else f"line search found no decrease below step {s.min_step:g}"
+                       + (f" ({rejected} trial steps inadmissible)" if rejected else ""))
+                self.log(f"{label} it {it + 1}: {why} (residual {rho:.3e}, merit {merit:.3e})")
+                raise ConvergenceError(f"{label} at iteration {it + 1}: {why}", rec.residual_history)
             rec.iterations = it + 1
             rec.residual_history.append(rho_new)
             rec.step_lengths.append(alpha)
