@@ -1,15 +1,23 @@
 """The ``ngf`` command: bad input (exit 2, one line naming the field), 1D runs and their files,
-the --out/--overwrite rule, and a 2D run that cannot converge (exit 1, no result)."""
+the --out/--overwrite rule, ``ngf config``, a 2D run that cannot converge (exit 1, no result)
+and one interrupted by Ctrl-C (exit 130, no result)."""
 
 from __future__ import annotations
 
 import csv
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import ngf
+import ngf.axisym
 from ngf import cli
 from ngf.axisym import solve_axisymmetric
 
@@ -60,6 +68,172 @@ def test_bad_input_exits_2_naming_the_field(tmp_path, capsys, args, words, dim):
     last = err.strip().splitlines()[-1]
     assert "error:" in last
     assert not out.exists()
+
+
+# every other command, and run files: each must be refused before any meshing or solve
+BAD_RUNS = [
+    (["intruder", "--speed", "-1e-3"], ["speed", "-0.001"]),
+    (["intruder", "--speed", "0"], ["speed"]),
+    (["intruder", "--speed", "nan"], ["speed", "nan"]),
+    (["intruder", "--speed", "5"], ["speed"]),
+    (["intruder", "--speed", "1e-3", "--wall-speed", "1e-5"], ["wall_speed", "speed control"]),
+    (["intruder", "--force", "2.0"], ["wall_speed", "force control"]),
+    (["intruder", "--force", "-2", "--wall-speed", "1e-5"], ["force", "-2"]),
+    (["intruder", "--force", "inf", "--wall-speed", "1e-5"], ["force"]),
+    (["intruder", "--force", "2", "--wall-speed", "-1e-5"], ["wall_speed", "-1e-05"]),
+    (["intruder", "--force-ratio", "-0.5", "--wall-speed", "1e-5"], ["force_ratio", "-0.5"]),
+    (["intruder", "--force-ratio", "inf", "--wall-speed", "1e-5"], ["force_ratio", "inf"]),
+    (["intruder", "--force-ratio", "nan", "--wall-speed", "1e-5"], ["force_ratio", "nan"]),
+    (["intruder", "--force-ratio", "0.75", "--wall-speed", "0"], ["wall_speed"]),
+    (["intruder", "--force-ratio", "0.75", "--wall-speed", "1e-5", "--L", "1"], ["geometry.distance", "1"]),
+    (["intruder", "--speed", "1e-3", "--L", "0.5"], ["geometry.distance", "0.5"]),
+    (["intruder", "--speed", "1e-3", "--L", "2"], ["geometry.distance"]),  # touching the inner wall
+    (["intruder", "--speed", "1e-3", "--L", "119"], ["geometry.distance", "119"]),  # past the outer wall
+    (["intruder", "--speed", "1e-3", "--L", "500"], ["geometry.distance", "500"]),  # outside the annulus
+    (["intruder", "--speed", "1e-3", "--D", "0"], ["geometry.diameter", "0"]),
+    (["intruder", "--speed", "1e-3", "--D", "-2"], ["geometry.diameter", "-2"]),
+    (["intruder", "--speed", "1e-3", "--D", "60"], ["geometry.distance"]),
+    (["intruder", "--speed", "1e-3", "--intruder-size", "0.5"], ["mesh.intruder_size", "0.5", "16 elements"]),
+    (["intruder", "--speed", "1e-3", "--D", "0.5"], ["mesh.intruder_size", "16 elements"]),
+    (["intruder", "--speed", "1e-3", "--intruder-size", "0"], ["mesh.intruder_size"]),
+    (["intruder", "--speed", "1e-3", "--mesh", "huge"], ["mesh", "huge", "coarse"]),
+    (["intruder", "--speed", "1e-3", "--fluidity-floor", "-1"], ["regularization.fluidity_floor"]),
+    (["intruder", "--speed", "1e-3", "--smoothing", "1"], ["regularization.smoothing"]),
+    (["intruder", "--speed", "1e-3", "--max-iterations", "0"], ["solver.max_iterations"]),
+    (["intruder", "--speed", "1e-3", "--intruder-fluidity", "wet"], ["--intruder-fluidity", "wet"]),
+    (["drag-curve", "--speeds", "1e-3", "-1e-4"], ["speed", "-0.0001"]),
+    (["drag-curve", "--speeds", "1e-3", "nan"], ["speed", "nan"]),
+    (["drag-curve", "--L", "-3"], ["geometry.distance", "-3"]),
+    (["creep-curve", "--forces", "1.0", "-2", "--wall-speed", "1e-5"], ["force", "-2"]),
+    (["creep-curve", "--forces", "1.0", "2.0"], ["wall_speed"]),  # at rest: no creep
+    (["creep-curve", "--force-ratios", "0.75", "inf", "--wall-speed", "1e-5"], ["force_ratio", "inf"]),
+    (["creep-curve", "--wall-speeds", "1e-5", "2", "--force", "2"], ["wall_speed", "2"]),
+    (["creep-curve", "--wall-speeds", "1e-5", "-1e-4", "--force-ratio", "0.75"], ["wall_speed", "-0.0001"]),
+    (["creep-curve", "--wall-speeds", "1e-5", "--force-ratio", "0.75", "--critical-force", "-1"],
+     ["critical_force", "-1"]),
+    (["calibrate", "no-such-profile.csv"], ["profile", "no-such-profile.csv"]),
+    (["calibrate", "examples/synthetic-profile.csv", "--mu-s", "-0.3"], ["material.mu_s", "-0.3"]),
+    (["calibrate", "examples/synthetic-profile.csv", "--wall-speed", "0"], ["wall_speed"]),
+    (["config", "check"], ["FILE"]),
+    (["config", "check", "no-such-file.toml"], ["config file", "no-such-file.toml"]),
+    (["config", "frobnicate"], ["frobnicate"]),
+]
+
+# run files for ``ngf config check`` (the tables of result.json's config)
+BAD_FILES = [
+    ("wall_speed = -1e-5\n", ["wall_speed", "-1e-05"]),
+    ("wall_speed = \n", ["valid TOML", "line 1"]),
+    ("kind = 'tank'\n", ["kind", "tank"]),
+    ("[material]\nA = 0\n", ["material.A", "0"]),
+    ("[material]\nmu_s = 1.2\n", ["material.mu_s", "1.2"]),
+    ("[material]\nb = -1\n", ["material.b", "-1"]),
+    ("[material]\nd = 0\n", ["material.d", "0"]),
+    ("[material]\nrho_s = -2450\n", ["material.rho_s", "-2450"]),
+    ("[material]\nP_a = 0\n", ["material.P_a", "0"]),
+    ("[material]\nP_a = inf\n", ["material.P_a", "inf"]),
+    ("[material]\nmu_S = 0.4\n", ["material.mu_S", "unknown field", "mu_s"]),
+    ("[material]\nmu_s = 0.7\n", ["regularization.stress_ratio_cap", "material.mu_s"]),
+    ("[geometry]\ninner_radius = 60\nouter_radius = 60\n", ["geometry.outer_radius", "60"]),
+    ("[geometry]\ninner_radius = 60\nouter_radius = 30\n", ["geometry.outer_radius", "30"]),
+    ("[mesh]\nwall_size = 'fine'\n", ["mesh.wall_size", "fine"]),
+    ("mesh_preset = 'medium'\n", ["mesh_preset", "medium"]),
+    ("[solver]\nlinear_solver = 'gauss'\n", ["solver.linear_solver", "gauss"]),
+    ("speed = 1e-3\n[geometry]\ndistance = 0.9\n", ["geometry.distance", "0.9"]),
+    ("speed = 1e-3\n[geometry]\ndiameter = 0\n", ["geometry.diameter", "0"]),
+    ("speed = 1e-3\n[mesh]\nintruder_size = 0.9\n", ["mesh.intruder_size", "0.9"]),
+    ("speed = 1e-3\nforce = 2.0\n", ["speed", "exactly one"]),
+    ("speed = 1e-3\n[sweep]\nparameter = 'speed'\nvalues = [1e-2, -1e-3]\n", ["speed", "-0.001"]),
+    ("speed = 1e-3\n[sweep]\nparameter = 'speed'\nvalues = []\n", ["sweep.values"]),
+    ("speed = 1e-3\n[sweep]\nparameter = 'A'\nvalues = [1.0]\n", ["sweep.parameter", "A"]),
+    ("[sweep]\nparameter = 'force'\nvalues = [1.0]\n", ["sweep", "intruder run"]),
+]
+
+
+@pytest.fixture
+def no_solve(monkeypatch):
+    """Any solve (or a critical-force drag chain) reached is a failure: bad input must be
+    refused before meshing."""
+    def reached(*a, **k):
+        raise AssertionError("a solve was reached")
+
+    from ngf.studies import creep, drag
+
+    for module, name in ((ngf.api, "run_annular"), (ngf.api, "run_intruder"), (ngf.api, "critical_force"),
+                         (ngf.axisym, "calibrate_amplitude"), (drag, "drag_study"), (creep, "creep_study")):
+        monkeypatch.setattr(module, name, reached)
+
+
+def assert_bad_input(capsys, argv, words, out=None):
+    """Exit 2, no traceback, each of ``words`` in the message, every line of ours one line."""
+    start = time.perf_counter()
+    assert run(argv) == 2
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err + captured.out
+    for word in words:
+        assert word in captured.err, (word, captured.err)
+    assert "error:" in captured.err.strip().splitlines()[-1]
+    assert time.perf_counter() - start < 5  # validation only
+    if out is not None:
+        assert not out.exists()
+
+
+@pytest.mark.parametrize("args, words", BAD_RUNS, ids=[" ".join(a) for a, _ in BAD_RUNS])
+def test_bad_run_exits_2_before_meshing(tmp_path, capsys, monkeypatch, no_solve, args, words):
+    monkeypatch.chdir(Path(__file__).parents[1])  # examples/ is relative to the repository
+    out = tmp_path / "out"
+    extra = [] if args[0] == "config" else ["--out", str(out), "--quiet"]
+    assert_bad_input(capsys, [*args, *extra], words, out)
+
+
+@pytest.mark.parametrize("text, words", BAD_FILES, ids=[t.replace("\n", "; ") for t, _ in BAD_FILES])
+def test_bad_run_file_exits_2(tmp_path, capsys, text, words):
+    path = tmp_path / "run.toml"
+    path.write_text(text)
+    assert_bad_input(capsys, ["config", "check", str(path)], words)
+
+
+def test_every_problem_of_a_file_is_one_line(tmp_path, capsys):
+    path = tmp_path / "run.toml"
+    path.write_text("wall_speed = 0\n[material]\nA = -1\nb = 0\n")
+    assert run(["config", "check", str(path)]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 3 and all(line.startswith("ngf: error: ") for line in lines)
+    assert {"wall_speed", "material.A", "material.b"} == {line.split()[2] for line in lines}
+
+
+def test_config_check_accepts_a_result_config(tmp_path, capsys):
+    """A run's own ``config`` (from result.json) written as TOML is a valid run file."""
+    from ngf.api import intruder_run
+
+    cfg = intruder_run(L=18, speed=1e-3, mesh="coarse").model_dump(exclude_none=True)
+    lines = [f"{k} = {json.dumps(v)}" for k, v in cfg.items() if not isinstance(v, dict)]
+    for name, table in ((k, v) for k, v in cfg.items() if isinstance(v, dict)):
+        lines += [f"[{name}]", *(f"{k} = {json.dumps(v)}" for k, v in table.items())]
+    lines += ["[sweep]", "parameter = 'speed'", "values = [1e-2, 1e-3, 1e-4]"]
+    path = tmp_path / "run.toml"
+    path.write_text("\n".join(lines) + "\n")
+    assert run(["config", "check", str(path)]) == 0
+    assert "valid intruder run, sweep of 3 values of speed" in capsys.readouterr().out
+    from ngf.config import load_run
+
+    loaded, sweep = load_run(path)
+    assert loaded == intruder_run(L=18, speed=1e-3, mesh="coarse") and sweep.values == [1e-2, 1e-3, 1e-4]
+
+
+def test_config_schema_states_units_and_ranges(capsys):
+    assert run(["config", "schema"]) == 0
+    schema = json.loads(capsys.readouterr().out)
+    assert set(schema) == {"annular", "intruder", "sweep"}
+    material = schema["annular"]["$defs"]["Material"]["properties"]
+    assert "(0, 1)" in material["mu_s"]["description"] and "[Pa]" in material["P_a"]["description"]
+    intruder = schema["intruder"]["$defs"]["IntruderMesh"]["properties"]["intruder_size"]
+    assert "[d]" in intruder["description"]
+
+
+def test_debug_shows_the_traceback(capsys):
+    assert run(["--debug", "annular", "--A", "-1", "--dim", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" in err and err.strip().splitlines()[-1].startswith("ngf: error: material.A")
 
 
 def test_version(capsys):
@@ -173,3 +347,32 @@ def test_annular_2d_not_converged_exits_1_without_result(tmp_path, capsys):
     assert not (out / "profile.csv").exists()
     if out.exists():
         assert not list(out.iterdir())
+
+
+# --- Ctrl-C ---------------------------------------------------------------------------------
+
+
+def test_interrupt_exits_130_and_leaves_no_files(tmp_path):
+    """SIGINT once the coarse 2D Newton has started: a clean message, exit 130, no result files
+    (neither under their names nor as temporaries). ~10 s."""
+    out = tmp_path / "run2d"
+    src = Path(__file__).parents[1] / "src"
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); from ngf.cli import main; "
+            "sys.exit(main(['annular', '--dim', '2', '--mesh', 'coarse', '--out', sys.argv[2]]))")
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen([sys.executable, "-c", code, str(src), str(out)], stderr=subprocess.PIPE,
+                            stdout=subprocess.PIPE, text=True, env=env)
+    seen = []
+    deadline = time.monotonic() + 300
+    for line in proc.stderr:  # progress lines: interrupt inside the Newton iteration
+        seen.append(line)
+        if " it 0:" in line or time.monotonic() > deadline:
+            break
+    proc.send_signal(signal.SIGINT)
+    rest, _ = proc.communicate(timeout=300)[1], None
+    err = "".join(seen) + rest
+    assert proc.returncode == 130, err
+    assert "ngf: interrupted; no partial result written" in err
+    assert "Traceback" not in err
+    assert not (out / "result.json").exists() and not (out / "profile.csv").exists()
+    assert not list(out.glob(".ngf-tmp-*")) if out.exists() else True

@@ -1,18 +1,20 @@
 """The ``ngf`` command: parses, calls :mod:`ngf.api`, prints, exits. No logic of its own.
 
 Exit status: 0 success, 1 a solve did not converge (residual history printed, no result
-written), 2 bad input (one line naming the field and the allowed range).
+written), 2 bad input (one line per problem naming the field, the value and the allowed
+range; no traceback unless ``--debug``), 130 interrupted (Ctrl-C; no partial result).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import sys
 from pathlib import Path
 
-from . import __version__, api
+from . import __version__, api, config
 from .errors import ConvergenceError, InputError
 
 
@@ -69,8 +71,7 @@ def _intruder_sections(args) -> dict:
 def _cmd_intruder(args) -> int:
     force, fc = args.force, None
     if args.force_ratio is not None:
-        if not args.force_ratio > 0:
-            raise InputError("--force-ratio", args.force_ratio, "> 0 (F/F_c)")
+        _check_relative_load(args, [args.force_ratio], [args.wall_speed])
         fc = api.critical_force(api.intruder_run(args.L, 1e-7, None, 0.0, args.mesh, **_intruder_sections(args)))
         force = args.force_ratio * fc
     run = api.intruder_run(args.L, args.speed, force, args.wall_speed, args.mesh, **_intruder_sections(args))
@@ -84,6 +85,15 @@ def _cmd_intruder(args) -> int:
     )
 
 
+def _check_relative_load(args, ratios, wall_speeds) -> None:
+    """Before ``F_c`` is computed (a long drag chain): the ratios, a given ``F_c`` and the
+    creep runs themselves (at a placeholder force) must be valid."""
+    for r in ratios:
+        config.validate(config.RelativeLoad, {"force_ratio": r, "critical_force": getattr(args, "critical_force", None)})
+    for w in wall_speeds:
+        api.intruder_run(args.L, None, 1.0, w, args.mesh, **_intruder_sections(args))
+
+
 def _with_ratio(result, critical_force: float):
     result.data["critical_force_over_PaD"] = critical_force
     result.data["force_ratio"] = result.data["force_over_PaD"] / critical_force
@@ -95,19 +105,21 @@ def _cmd_creep_curve(args) -> int:
 
     sections = _intruder_sections(args)
     fc = args.critical_force
-    if fc is None and (args.force_ratios or args.force_ratio is not None):
+    relative = args.force_ratios or (args.wall_speeds and args.force is None)
+    if relative or fc is not None:
+        ratios = args.force_ratios or [args.force_ratio or 0.75]
+        _check_relative_load(args, ratios, args.wall_speeds or [args.wall_speed])
+    if fc is None and relative:
         fc = api.critical_force(api.intruder_run(args.L, 1e-7, None, 0.0, args.mesh, **sections))
-    if args.wall_speeds:
+    if args.wall_speeds:  # every point of a ladder is validated like a single run
         force = args.force if args.force is not None else (args.force_ratio or 0.75) * fc
         run = api.intruder_run(args.L, None, force, min(args.wall_speeds), args.mesh, **sections)
-        for w in args.wall_speeds:  # every point of the ladder is validated like a single run
-            api.intruder_run(args.L, None, force, w, args.mesh, **sections)
+        config.sweep_runs(run, "wall_speed", args.wall_speeds)
         kw = {"wall_speeds": args.wall_speeds}
     else:
         forces = args.forces or [r * fc for r in args.force_ratios]
-        for f in forces:
-            api.intruder_run(args.L, None, f, args.wall_speed, args.mesh, **sections)
         run = api.intruder_run(args.L, None, min(forces), args.wall_speed, args.mesh, **sections)
+        config.sweep_runs(run, "force", forces)
         kw = {"forces": forces}
     out = _output_dir(args, "out/creep-curve")
     log = _progress_log(args)
@@ -132,6 +144,8 @@ def _cmd_drag_curve(args) -> int:
     from .studies.drag import drag_study
 
     run = api.intruder_run(args.L, 1e-2, None, 0.0, args.mesh, **_intruder_sections(args))
+    if args.speeds:
+        config.sweep_runs(run, "speed", args.speeds)
     out = _output_dir(args, "out/drag-curve")
     log = _progress_log(args)
     summary = drag_study(run, out, speeds=args.speeds, log=log, checks=not args.no_checks)
@@ -194,8 +208,29 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _cmd_config(args) -> int:
+    """``ngf config schema``: the JSON schema; ``ngf config check FILE``: validate a run file."""
+    if args.action == "schema":
+        print(json.dumps(config.schema(), indent=1))
+        return 0
+    if args.file is None:
+        raise InputError("config check FILE", None, "the path of a TOML run file")
+    run, sweep = config.load_run(args.file)
+    kind = "intruder" if isinstance(run, config.IntruderRun) else "annular"
+    extra = f", sweep of {len(sweep.values)} values of {sweep.parameter}" if sweep else ""
+    print(f"{args.file}: a valid {kind} run{extra}")
+    return 0
+
+
 def _output_dir(args, default: str) -> Path:
+    """The output folder, checked before any solve: writable, and without earlier results
+    unless ``--overwrite``."""
     out = Path(args.out or default)
+    if out.exists() and not out.is_dir():
+        raise InputError("--out", str(out), "a directory path (it names an existing file)")
+    parent = next(p for p in (out, *out.parents) if p.exists())
+    if not (parent.is_dir() and os.access(parent, os.W_OK | os.X_OK)):
+        raise InputError("--out", str(out), f"a folder that can be written ({parent} is not writable)")
     if any((out / name).exists() for name in ("result.json", "calibration.json", "curve.csv")):
         if not args.overwrite:
             raise InputError("--out", str(out), "a directory without earlier results (or pass --overwrite)")
@@ -205,6 +240,7 @@ def _output_dir(args, default: str) -> Path:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ngf", description="Nonlocal granular fluidity solver")
     parser.add_argument("--version", action="version", version=f"ngf {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an error (anywhere on the line)")
     sub = parser.add_subparsers(dest="command", required=True)
     _annular_parser(sub)
     i = sub.add_parser("intruder", help="rigid frictionless intruder: drag (--speed, wall at rest) or creep (--force, wall turning)")
@@ -240,6 +276,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default=None, help="output directory (default out/reproduce)")
     r.add_argument("--quiet", action="store_true")
     r.add_argument("--no-creep", action="store_true", help="only Figs. S1, 2 (and S2a): skip the creep figures")
+    cfg = sub.add_parser("config", help="the run configuration: print its schema, or check a TOML file")
+    cfg.add_argument("action", choices=("schema", "check"), help="schema: JSON schema with units and ranges; check: validate FILE")
+    cfg.add_argument("file", nargs="?", default=None, help="TOML file with the tables of result.json's config")
     return parser
 
 
@@ -250,6 +289,7 @@ COMMANDS = {
     "intruder": _cmd_intruder,
     "drag-curve": _cmd_drag_curve,
     "creep-curve": _cmd_creep_curve,
+    "config": _cmd_config,
 }
 
 
@@ -261,7 +301,8 @@ def _attach_negative_values(argv: list[str]) -> list[str]:
 
     argparse takes a token such as ``-1e-5`` (exponent notation) for an option, so
     ``--wall-speed -1e-5`` would fail with "expected one argument" instead of reaching the
-    range check that names the field.
+    range check that names the field. Negative numbers further down a list option get a
+    leading space instead (argparse then takes them as values).
     """
     out: list[str] = []
     i = 0
@@ -275,27 +316,40 @@ def _attach_negative_values(argv: list[str]) -> list[str]:
         ):
             out.append(f"{tok}={argv[i + 1]}")
             i += 2
-        else:
-            out.append(tok)
+        else:  # a later value of a list option (--speeds 1e-3 -1e-4): a leading space hides the
+            out.append(f" {tok}" if _NEGATIVE_NUMBER.match(tok) else tok)  # dash, float() ignores it
             i += 1
     return out
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = build_parser().parse_args(_attach_negative_values(argv))
+    debug = "--debug" in argv
+    args = build_parser().parse_args(_attach_negative_values([a for a in argv if a != "--debug"]))
     try:
         return COMMANDS[args.command](args)
     except InputError as exc:
-        print(f"ngf: error: {exc}", file=sys.stderr)
+        _report(debug, *(f"ngf: error: {line}" for line in exc.lines))
         return 2
     except ConvergenceError as exc:
         history = ", ".join(f"{r:.3e}" for r in exc.residual_history)
-        print(f"ngf: not converged: {exc}\nresidual history: [{history}]\nno result written", file=sys.stderr)
+        _report(debug, f"ngf: not converged: {exc}", f"residual history: [{history}]", "no result written")
         return 1
     except KeyboardInterrupt:
-        print("ngf: interrupted; no partial result written", file=sys.stderr)
+        _report(debug, "ngf: interrupted; no partial result written")
         return 130
+    except OSError as exc:  # e.g. an output folder that cannot be written
+        _report(debug, f"ngf: error: {exc}")
+        return 2
+
+
+def _report(debug: bool, *lines: str) -> None:
+    """The one-line (per problem) message on stderr; with ``--debug`` the traceback first."""
+    if debug:
+        import traceback
+
+        traceback.print_exc()
+    print("\n".join(lines), file=sys.stderr)
 
 
 if __name__ == "__main__":  # pragma: no cover
