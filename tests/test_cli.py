@@ -369,7 +369,7 @@ def test_interrupt_exits_130_and_leaves_no_files(tmp_path):
         if " it 0:" in line or time.monotonic() > deadline:
             break
     proc.send_signal(signal.SIGINT)
-    rest, _ = proc.communicate(timeout=300)[1], None
+    _, rest = proc.communicate(timeout=300)
     err = "".join(seen) + rest
     assert proc.returncode == 130, err
     assert "ngf: interrupted; no partial result written" in err

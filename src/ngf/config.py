@@ -316,13 +316,12 @@ def run_from_dict(data: dict) -> tuple[BaseModel, "Sweep | None"]:
     data = dict(data)
     kind = run_kind(data)
     data.pop("kind", None)
-    if kind not in RUN_KINDS:
-        raise InputError("kind", kind, f"one of {', '.join(RUN_KINDS)}")
+    _choose("kind", kind, RUN_KINDS)
     sweep_data = data.pop("sweep", None)
     presets = INTRUDER_MESH_PRESETS if kind == "intruder" else MESH_PRESETS
     preset = data.get("mesh_preset", "default")
-    if preset is not None and preset not in presets:
-        raise InputError("mesh_preset", preset, f"one of {', '.join(presets)}")
+    if preset is not None:
+        _choose("mesh_preset", preset, presets)
     if preset is not None and isinstance(data.get("mesh", {}), dict):
         mesh = {**presets[preset].model_dump(), **data.get("mesh", {})}
         data["mesh"], data["mesh_preset"] = mesh, preset if mesh == presets[preset].model_dump() else None
@@ -338,6 +337,12 @@ def run_from_dict(data: dict) -> tuple[BaseModel, "Sweep | None"]:
     sweep = validate(Sweep, sweep_data, prefix="sweep.")
     sweep_runs(run, sweep.parameter, sweep.values)
     return run, sweep
+
+
+def _choose(field: str, name, allowed: dict) -> None:
+    """``name`` must be one of the keys of ``allowed``."""
+    if not (isinstance(name, str) and name in allowed):
+        raise InputError(field, name, f"one of {', '.join(allowed)}")
 
 
 def load_run(path: str | Path) -> tuple[BaseModel, "Sweep | None"]:

@@ -1,0 +1,59 @@
+"""Newton's honesty on a tiny 1D problem (-u'' + u^3 = 1, u = 0 at both ends): a converged
+solve records its criterion and final residual; iterates that leave the admissible range are
+cut back and, if no admissible step remains, the solve fails with its residual history."""
+
+import numpy as np
+import pytest
+
+from ngf.config import SolverSettings
+from ngf.errors import ConvergenceError
+from ngf.fem.newton import Newton
+
+
+def problem(settings=SolverSettings(progress=False), admissible=None):
+    from ngsolve import H1, BilinearForm, GridFunction, dx, grad
+    from ngsolve.meshes import Make1DMesh
+
+    mesh = Make1DMesh(16)
+    fes = H1(mesh, order=1, dirichlet="left|right")
+    u, v = fes.TnT()
+    form = BilinearForm(fes)
+    form += (grad(u) * grad(v) + u**3 * v - v) * dx
+    gf = GridFunction(fes)
+    scale = lambda mat: np.abs(np.array([mat[i, i] for i in range(fes.ndof)])) + 1e-300  # noqa: E731
+    return Newton(form, gf, fes.FreeDofs(), scale, settings, admissible), gf
+
+
+def test_converged_solve_records_criterion_and_final_residual():
+    newton, gf = problem()
+    rec = newton.solve()
+    info = rec.convergence(newton.settings)
+    assert rec.converged and info["converged"]
+    assert info["final_residual"] < info["tolerance"] == 1e-9
+    assert "max over free DOFs" in info["criterion"]
+    assert gf.vec.FV().NumPy().max() == pytest.approx(0.12, abs=0.01)  # ~ x(1-x)/2 at x = 1/2
+
+
+def test_inadmissible_iterates_fail_with_history_and_restore_the_state():
+    newton, gf = problem(admissible=lambda x: False)  # e.g. every trial step has P <= 0 or NaN
+    with pytest.raises(ConvergenceError, match="admissible range") as exc:
+        newton.solve()
+    assert len(exc.value.residual_history) == 1 and np.isfinite(exc.value.residual_history[0])
+    assert not np.any(gf.vec.FV().NumPy())  # back at the last accepted iterate (the start)
+
+
+def test_step_is_cut_back_until_admissible():
+    """Only changes of at most 0.05 from the last accepted iterate are admissible (a stand-in
+    for a pressure that must stay positive): Newton still converges, through cut steps."""
+    newton, gf = problem()
+    last = gf.vec.CreateVector()
+    last.data = gf.vec
+
+    def accepted(msg):  # Newton logs once per accepted iterate
+        last.data = gf.vec
+
+    newton.log = accepted
+    newton.admissible = lambda x: bool(np.max(np.abs(x.vec.FV().NumPy() - last.FV().NumPy())) <= 0.05)
+    rec = newton.solve()
+    assert rec.converged and min(rec.step_lengths) < 1
+    assert gf.vec.FV().NumPy().max() == pytest.approx(0.12, abs=0.01)
