@@ -159,12 +159,10 @@ def test_faster_drag_needs_more_force(drag):
 
 @pytest.mark.parametrize("control", [{"speed": 1e-3, "wall_speed": 1e-5}, {"force": 2.0, "wall_speed": 0.0}])
 def test_unsupported_control_is_an_input_error(control):
-    """Speed control with the wall turning, force control with it at rest: refused, named."""
-    run = intruder_run(L=8.0, mesh_settings=SMALL_MESH, **control, **SMALL)
-    from ngf.api import run_intruder
-
+    """Speed control with the wall turning, force control with it at rest: refused by the
+    schema (before any meshing), naming wall_speed."""
     with pytest.raises(InputError, match="wall_speed"):
-        run_intruder(run, log=lambda m: None)
+        intruder_run(L=8.0, mesh_settings=SMALL_MESH, **control, **SMALL)
 
 
 def test_neumann_variant_solves_and_reports(tmp_path):

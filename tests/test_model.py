@@ -239,6 +239,11 @@ def test_material_defaults_are_glass_beads():
         ("d", 0.0),
         ("rho_s", -1.0),
         ("rho_s", float("nan")),
+        ("d", 2.0),
+        ("rho_s", 1e6),
+        ("P_a", 0.0),
+        ("P_a", -1e3),
+        ("P_a", float("inf")),
     ],
 )
 def test_material_rejects_bad_values(field, value):
