@@ -14,6 +14,7 @@ from ngf.fem.intruder import IntruderProblem, walk_force, walk_wall_speed
 SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}
 SMALL_MESH = {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}
 FORCES = (0.0, 1.5, 2.0)
+REDUCED_CRITICAL_FORCE = 2.3656  # drag F/(P_a D) at V = 1e-7 on this geometry and mesh (2.4156 at 1e-6), measured
 
 
 def creep_ladder(wall_speed, forces=FORCES):
@@ -160,3 +161,46 @@ def test_ladder_work_is_in_the_record(creep):
         before = pb.record.factorizations
         rec = walk_force(pb, 1.8)
         assert rec.factorizations > 0 and pb.record.factorizations == before + rec.factorizations
+
+
+def test_no_creep_without_the_wall_turning(creep):
+    """Omega = 0 at F = 0.75 F_c (F_c of this geometry, drag at 1e-7: REDUCED_CRITICAL_FORCE):
+    the intruder moves only through the fluidity floor, like a body in a viscous fluid of
+    viscosity P/g_min: its speed is proportional to the floor (V/g_min at floors 1e-2, 5e-3,
+    2.5e-3 agreed to 0.4% at F = 1.5), nowhere is mu above mu_s (no fluidity source), and at
+    the floor of the creep runs (1e-7 S) it would be over five decades below the creep speed
+    with the wall turning at 1e-5 (V_c at F = 1.5 < 0.75 F_c bounds it from below)."""
+    from ngf.config import Regularization
+
+    _, v = creep
+    force = 0.75 * REDUCED_CRITICAL_FORCE
+    speeds = {}
+    for floor in (1e-2, 5e-3):
+        run = intruder_run(L=8.0, force=1.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, **SMALL)
+        run = run.model_copy(update={"wall_speed": 0.0, "regularization": Regularization(fluidity_floor=floor)})
+        pb = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
+        pb.cold_rest_solve(force)
+        assert pb.forces()["multiplier"] == pytest.approx(force, rel=1e-10)
+        assert pb.extremes()["max_stress_ratio"] < run.material.mu_s
+        speeds[floor] = pb.intruder_speed()
+    assert speeds[5e-3] / speeds[1e-2] == pytest.approx(0.5, rel=0.02)
+    at_creep_floor = speeds[1e-2] * 1e-7 / 1e-2
+    assert abs(at_creep_floor) < 1e-5 * abs(v[1.5])
+
+
+def test_force_by_speed_walk_reaches_the_same_state(creep):
+    """Above F = 2 the force is reached once by walking the speed (secant steps in log V,
+    then force control) and once by force steps: the same steady state (measured: V at
+    F = 2.3 equal to 6 digits, -5.24885e-6)."""
+    from ngf.fem.intruder import walk_force_by_speed
+
+    pb, _ = creep
+    speeds = []
+    for walk in (walk_force_by_speed, walk_force):
+        with trial(pb):
+            walk_force(pb, 2.0)
+            walk(pb, 2.3)
+            assert pb.force_control.Get() == 1.0 and pb.forces()["multiplier"] == pytest.approx(2.3, rel=1e-10)
+            speeds.append(pb.intruder_speed())
+    assert speeds[0] == pytest.approx(speeds[1], rel=1e-6)
+    assert speeds[0] == pytest.approx(-5.24885e-6, rel=1e-4)

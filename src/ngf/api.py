@@ -307,7 +307,7 @@ def drag_curve(run, speeds, log=_stderr, on_point=None, checks: bool = False) ->
     return results
 
 
-def creep_curve(run, forces=(), wall_speeds=(), log=_stderr, on_point=None) -> list[Result]:
+def creep_curve(run, forces=(), wall_speeds=(), log=_stderr, on_point=None, speed_walk_above=None) -> list[Result]:
     """Creep ladders (``Omega > 0``, force control) from one cold solve at ``run.force``,
     ``run.wall_speed`` (the base state), one Result per point.
 
@@ -315,10 +315,16 @@ def creep_curve(run, forces=(), wall_speeds=(), log=_stderr, on_point=None) -> l
     ``wall_speeds``: the wall-speed ladder at the base force (Fig. 3). Each ladder walks away
     from the base state on both sides (each side from the base state, nearest first), every
     point continued from the previous one. ``on_point(result, ladder)`` gets each Result
-    with ``ladder`` = ``"force"``, ``"wall_speed"`` or ``"base"``.
+    with ``ladder`` = ``"force"``, ``"wall_speed"`` or ``"base"``. Forces above
+    ``speed_walk_above`` (near and above ``F_c``, where the creep speed changes by decades
+    per step) are reached by walking the speed (:func:`~ngf.fem.intruder.walk_force_by_speed`).
     """
     from .fem.drag_checks import trial
-    from .fem.intruder import walk_force, walk_wall_speed
+    from .fem.intruder import walk_force, walk_force_by_speed, walk_wall_speed
+
+    def to_force(pb, f):
+        stiff = speed_walk_above is not None and f > speed_walk_above
+        return (walk_force_by_speed if stiff else walk_force)(pb, f)
 
     t0 = time.perf_counter()
     pb = _intruder_problem(run, log)
@@ -332,7 +338,7 @@ def creep_curve(run, forces=(), wall_speeds=(), log=_stderr, on_point=None) -> l
             on_point(res, ladder)
 
     emit("base")
-    for key, values, walk in (("force", forces, walk_force), ("wall_speed", wall_speeds, walk_wall_speed)):
+    for key, values, walk in (("force", forces, to_force), ("wall_speed", wall_speeds, walk_wall_speed)):
         base = getattr(run, key)
         for side in (sorted(v for v in values if v < base)[::-1], sorted(v for v in values if v > base)):
             with trial(pb):

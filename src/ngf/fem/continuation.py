@@ -22,17 +22,19 @@ def follow_path(
     first_step: float,
     min_step: float,
     log: Callable[[str], None] = print,
+    initial_step: float | None = None,
 ) -> NewtonRecord:
     """Solve at parameters from ``start`` to ``stop`` (inclusive), adaptively.
 
     ``solve_at(s)`` runs Newton at parameter ``s`` from the current ``state``. A failed step is
     halved (down to ``min_step``), a success lets the next step grow by 1.5 (up to
-    ``first_step``). ``start`` must already be solvable from the initial state.
+    ``first_step``). The first step is ``initial_step`` if given (a path known to be stiff
+    at its start), else ``first_step``. ``start`` must already be solvable from the initial state.
     """
     total = NewtonRecord()
     saved = state.vec.CreateVector()
     direction = np.sign(stop - start) or 1.0
-    s, step = start, abs(first_step)
+    s, step = start, abs(initial_step or first_step)
     total.merge(solve_at(s))
     while s != stop:
         trial = stop if abs(stop - s) <= step else s + direction * step

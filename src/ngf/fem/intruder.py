@@ -322,14 +322,7 @@ class IntruderProblem:
         cold = min(max(target.fluidity_floor, self.COLD_FLUIDITY_FLOOR), 1e-2)
         self.regularization = target.model_copy(update={"fluidity_floor": cold})
         self.translation_start()
-        self.pressure_coupling.Set(0.0)
-        total = self.newton_else_pseudo_transient("beta=0")  # at beta = 0 plain Newton often suffices
-
-        def at(beta):
-            self.pressure_coupling.Set(beta)
-            return self.newton(self.form()).solve(label=f"beta={beta:.3f}")
-
-        total.merge(follow_path(at, self.state, 0.0, 1.0, first_step=0.25, min_step=1 / 512, log=self.log))
+        total = self.pressure_coupling_path()
         if target.fluidity_floor < cold:
 
             def floor_at(log_floor):
@@ -343,6 +336,45 @@ class IntruderProblem:
         self.record.merge(total)
         return total
 
+    def pressure_coupling_path(self) -> NewtonRecord:
+        """From a start, Newton at pressure coupling ``beta = 0`` (pseudo-transient
+        continuation if that fails), then ``beta`` walked to 1 (the model) with step control."""
+        from .continuation import follow_path
+
+        self.pressure_coupling.Set(0.0)
+        total = self.newton_else_pseudo_transient("beta=0")  # at beta = 0 plain Newton often suffices
+
+        def at(beta):
+            self.pressure_coupling.Set(beta)
+            return self.newton(self.form()).solve(label=f"beta={beta:.3f}")
+
+        total.merge(follow_path(at, self.state, 0.0, 1.0, first_step=0.25, min_step=1 / 512, log=self.log))
+        return total
+
+    def cold_rest_solve(self, force_over_PaD: float) -> NewtonRecord:
+        """The wall at rest (``Omega = 0``) under force control: the regularized rest state.
+
+        Below ``F_c`` the steady model has no flow; only the fluidity floor ``g_min S`` (an
+        absolute rate here, ``S`` is fixed) lets the intruder move, as a viscous body in a
+        fluid of viscosity ``P/(g_min S)``. Path: the Stokes problem with the floor as the
+        fluidity (``G = 0`` frozen), then :meth:`pressure_coupling_path`. Used to check that
+        without the wall's motion there is no creep (``tests/test_creep.py``).
+        """
+        from ngsolve import GridFunction
+
+        if self.run.wall_speed != 0:
+            raise ValueError("cold_rest_solve needs wall_speed = 0")
+        self.set_wall_velocity()
+        self.set_force(force_over_PaD)
+        self.state.components[P_].Set(1.0)
+        frozen = GridFunction(self.space.components[G_])  # G = 0: the floor alone
+        total = self.newton(self.residual_form(frozen=frozen)).solve(label="stokes start (floor viscosity)")
+        total.merge(self.pressure_coupling_path())
+        self.record.merge(total)
+        return total
+
+    FIRST_FORCE_STEP = 1 / 16  # F/(P_a D): loading the carried intruder is stiff at first
+
     def cold_creep_solve(self, force_over_PaD: float, first_step: float = 0.5) -> NewtonRecord:
         """Creep (``Omega > 0``, force control) from the intruder-free state: the designed path.
 
@@ -351,7 +383,9 @@ class IntruderProblem:
            with it; the interpolated one is not), intruder force-free;
         3. Newton at ``F = 0`` (the intruder moves with the sheared material);
         4. the force raised to ``force_over_PaD`` in ``F/(P_a D)`` steps of at most
-           ``first_step``, halved on failure, each from the last converged state.
+           ``first_step``, halved on failure, each from the last converged state; the first
+           step is ``FIRST_FORCE_STEP`` (on the paper geometry steps of 0.5, 0.25 and 0.125
+           from ``F = 0`` each stalled after 6-9 Newton iterations, 1/16 converged in 6).
 
         With the wall turning, the fluidity is positive everywhere (no floor region), and
         every state on the path is a steady creep state.
@@ -365,7 +399,7 @@ class IntruderProblem:
         total = self.newton(self.residual_form(frozen=frozen)).solve(label="stokes start")
         total.merge(self.newton_else_pseudo_transient("free intruder"))  # PTC needed at L/d = 18 (coarse)
         self.record.merge(total)
-        total.merge(walk_force(self, force_over_PaD, first_step))  # adds itself to the record
+        total.merge(walk_force(self, force_over_PaD, first_step, self.FIRST_FORCE_STEP))  # adds itself to the record
         return total
 
     def release_cap(self, growth: float = 1.25, largest: float = 5.0) -> NewtonRecord:
@@ -515,7 +549,7 @@ class IntruderProblem:
 
 
 def _walk(problem: IntruderProblem, set_parameter, start: float, stop: float, step: float, min_step: float,
-          label) -> NewtonRecord:
+          label, initial_step: float | None = None) -> NewtonRecord:
     """Continue the converged state from ``start`` to ``stop`` in one parameter
     (:func:`follow_path`): ``set_parameter(s)`` puts the problem at ``s``, then Newton on the
     steady system. The work is added to ``problem.record`` (what results report)."""
@@ -525,21 +559,64 @@ def _walk(problem: IntruderProblem, set_parameter, start: float, stop: float, st
         set_parameter(s)
         return problem.newton(problem.form()).solve(label=label(s))
 
-    rec = follow_path(at, problem.state, start, stop, step, min_step, problem.log)
+    rec = follow_path(at, problem.state, start, stop, step, min_step, problem.log, initial_step)
     problem.record.merge(rec)
     return rec
 
 
-def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: float = 0.5) -> NewtonRecord:
+def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: float = 0.5,
+               initial_step: float | None = None) -> NewtonRecord:
     """Force control: continue the current state to ``F/(P_a D)`` = ``force_over_PaD``.
 
     Starts with a solve at the present target force; steps are at most ``first_step`` in
-    ``F/(P_a D)``, halved on failure down to 1/64 of it.
+    ``F/(P_a D)`` (the first one ``initial_step`` if given), halved on failure down to 1/64
+    of ``first_step``.
     """
     D = problem.run.geometry.diameter
     current = problem.target_force.Get() / D if problem.force_control.Get() else 0.0
     return _walk(problem, problem.set_force, current, force_over_PaD, first_step, first_step / 64,
-                 lambda f: f"F/(P_a D)={f:.4g}")
+                 lambda f: f"F/(P_a D)={f:.4g}", initial_step)
+
+
+def walk_force_by_speed(problem: IntruderProblem, force_over_PaD: float, decades_per_step: float = 0.5,
+                        tolerance: float = 1e-2, max_steps: int = 12) -> NewtonRecord:
+    """Force control across the stiff stretch near and above ``F_c``, where a few per cent in
+    ``F`` move the creep speed by decades and Newton in ``F`` stalls: the speed is walked
+    instead (speed control, the force free). Secant steps in ``log10 V`` on the creep curve
+    ``F(V)`` (monotone there), each at most ``decades_per_step`` and each continued from the
+    last converged state, until ``F`` is within ``tolerance`` of the target; then force
+    control at the target from there.
+
+    Falls back to :func:`walk_force` if the intruder does not move along the load.
+    """
+    from .continuation import follow_path
+
+    along = problem.state.components[SPEED].vec[0] * problem.speed_scale  # speed along e_F
+    if along <= 0:
+        return walk_force(problem, force_over_PaD)
+    rec = NewtonRecord()
+
+    def at(log_v):
+        problem.set_speed(10.0**log_v)
+        return problem.newton(problem.form()).solve(label=f"V={10.0**log_v:.3g} (speed control)")
+
+    target, x = force_over_PaD, float(np.log10(along))
+    rec.merge(at(x))
+    f, slope = problem.forces()["multiplier"], None
+    for _ in range(max_steps):
+        if abs(f - target) <= tolerance * abs(target):
+            break
+        probe = np.sign(target - f) * decades_per_step / 2
+        dx = probe if slope is None or slope <= 0 else float(np.clip(slope * (target - f), -decades_per_step,
+                                                                     decades_per_step))
+        rec.merge(follow_path(at, problem.state, x, x + dx, decades_per_step, decades_per_step / 32, problem.log))
+        f_new = problem.forces()["multiplier"]
+        slope = dx / (f_new - f) if f_new != f else None
+        x, f = x + dx, f_new
+    problem.set_force(target)
+    rec.merge(problem.newton(problem.form()).solve(label=f"F/(P_a D)={target:.4g}"))
+    problem.record.merge(rec)
+    return rec
 
 
 def walk_wall_speed(problem: IntruderProblem, wall_speed: float, max_decades_per_step: float = 0.5) -> NewtonRecord:

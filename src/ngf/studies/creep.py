@@ -21,6 +21,7 @@ from ..results import atomic_write_text, write_profile_csv
 
 PAPER_CREEP_SLOPE = 1.3e-3  # V_c/(Omega R_i) at F/F_c = 0.75, L/d = 24 (Fig. 3)
 RATE_INDEPENDENT_WALL_SPEED = 1e-4  # the slope is fitted on wall speeds up to this
+SPEED_WALK_ABOVE = 0.97  # F/F_c above which force steps walk the speed (the stiff stretch)
 
 
 def point_dir(out: Path, force: float, wall_speed: float) -> Path:
@@ -40,7 +41,8 @@ def creep_study(run, out: str | Path, forces=(), wall_speeds=(), critical_force=
         log(f"creep: F/(P_a D) = {res['force_over_PaD']:.4g}, wall speed {res['wall_speed']:.3g}, "
             f"V_c = {res['intruder_speed']:.4g}")
 
-    creep_curve(run, forces=forces, wall_speeds=wall_speeds, log=log, on_point=save)
+    stiff = None if critical_force is None else SPEED_WALK_ABOVE * critical_force
+    creep_curve(run, forces=forces, wall_speeds=wall_speeds, log=log, on_point=save, speed_walk_above=stiff)
     return summarize(out, run.force, run.wall_speed, forces, wall_speeds)
 
 
