@@ -54,9 +54,14 @@ def annular_run(
     return validate(AnnularRun, data)
 
 
-def run_annular(run: AnnularRun, log=_stderr) -> Result:
-    """Solve steady annular shear (1D axisymmetric or 2D finite elements)."""
-    return _annular_1d(run) if run.dim == 1 else _annular_2d(run, log)
+def run_annular(run: AnnularRun, log=_stderr, warm: Result | None = None) -> Result:
+    """Solve steady annular shear (1D axisymmetric or 2D finite elements).
+
+    ``warm``: the Result of a neighbouring run (a ladder's previous point); the 1D solver
+    starts its root search from its wall stress ratio (``data["start"]`` says ``"warm"``).
+    2D runs start from the 1D solution in any case.
+    """
+    return _annular_1d(run, warm) if run.dim == 1 else _annular_2d(run, log)
 
 
 def solve_annular(wall_speed: float = 1e-5, A: float = 1.8, dim: int = 2, mesh: str = "default", log=_stderr, **sections) -> Result:
@@ -86,16 +91,19 @@ def _profile_plot(profile: dict, title: str):
     return lambda path: plots.velocity_profile(path, curves, title=title)
 
 
-def _annular_1d(run: AnnularRun) -> Result:
+def _annular_1d(run: AnnularRun, warm: Result | None = None) -> Result:
     t0 = time.perf_counter()
     g = run.geometry
-    sol = axisym.solve_axisymmetric(run.wall_speed, run.material, g.inner_radius, g.outer_radius)
+    guess = None if warm is None else warm.data.get("stress_ratio_wall")
+    sol = axisym.solve_axisymmetric(run.wall_speed, run.material, g.inner_radius, g.outer_radius,
+                                    mu_wall_guess=guess)
     profile = _profile_1d(sol)
     data = {
         **_common(run),
         "stress_ratio_wall": sol.mu_wall,
         "yield_radius_over_d": sol.yield_radius,
         "method": "Chebyshev collocation (48 points a piece) + Brent root of the wall speed",
+        "start": "cold" if guess is None else "warm",
         "newton_iterations": 0,
         "residual_history": [],
         "dofs": 49 * len(sol.fluidity.coefficients),

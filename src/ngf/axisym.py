@@ -201,8 +201,14 @@ def solve_axisymmetric(
     inner_radius: float = 60.0,
     outer_radius: float = 180.0,
     n: int = 48,
+    mu_wall_guess: float | None = None,
 ) -> AxisymmetricSolution:
-    """Steady annular shear at normalized wall speed ``Omega R_i sqrt(rho_s/P_a)``."""
+    """Steady annular shear at normalized wall speed ``Omega R_i sqrt(rho_s/P_a)``.
+
+    ``mu_wall_guess`` (a warm start, e.g. the wall stress ratio of the previous point of a
+    ladder) narrows the root bracket to a decade either side of ``mu_w - mu_s``; the full
+    bracket is used if the root is not inside it. The root is the same to ``xtol``.
+    """
     if not (np.isfinite(wall_speed) and wall_speed > 0):
         raise InputError("wall_speed", wall_speed, "a finite number > 0")
     if not outer_radius > inner_radius > 0:
@@ -215,6 +221,11 @@ def solve_axisymmetric(
         return np.log(max(speed, 1e-300)) - np.log(wall_speed)
 
     lo, hi = np.log(1e-13), np.log(5.0)
+    if mu_wall_guess is not None and mu_wall_guess > material.mu_s:
+        centre = np.log(mu_wall_guess - material.mu_s)
+        near = max(lo, centre - np.log(10.0)), min(hi, centre + np.log(10.0))
+        if near[0] < near[1] and mismatch(near[0]) < 0 < mismatch(near[1]):
+            lo, hi = near
     if not mismatch(lo) < 0 < mismatch(hi):
         raise ConvergenceError(
             f"wall speed {wall_speed:g} outside the range reachable with "

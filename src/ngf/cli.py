@@ -194,6 +194,54 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _sweep_parser(sub) -> None:
+    s = sub.add_parser("sweep", help="parameter sweep from a TOML spec on Dask; also `sweep status DIR`, "
+                       "`sweep export DIR --csv FILE`")
+    s.add_argument("target", help="SPEC.toml to run, or `status` / `export`")
+    s.add_argument("dir", nargs="?", help="the sweep directory (for status and export)")
+    s.add_argument("--out", default=None, help="sweep directory (catalog.sqlite, cases/); default out/sweep-<name>")
+    where = s.add_mutually_exclusive_group()
+    where.add_argument("--serial", action="store_true", help="run in this process, one case after another (debugging)")
+    where.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of a running dask.distributed scheduler")
+    s.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core)")
+    s.add_argument("--retries", type=int, default=3, help="reruns of a ladder whose task failed or whose worker died")
+    s.add_argument("--retry-failed", action="store_true", help="rerun cases recorded as failed")
+    s.add_argument("--csv", default=None, help="export: the CSV file to write")
+    s.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _cmd_sweep(args) -> int:
+    from . import sweep
+
+    if args.target == "status":
+        print(sweep.status_table(_need(args.dir, "DIR", "ngf sweep status DIR")))
+        return 0
+    if args.target == "export":
+        n = sweep.export_csv(_need(args.dir, "DIR", "ngf sweep export DIR --csv FILE"),
+                             _need(args.csv, "--csv", "ngf sweep export DIR --csv FILE"))
+        print(f"{n} cases -> {args.csv}")
+        return 0
+    if args.dir is not None:
+        raise InputError("sweep", args.dir, "one SPEC.toml (the directory goes to --out)")
+    spec = sweep.load_spec(args.target)
+    out = Path(args.out or f"out/sweep-{spec.header.name}")
+    try:
+        summary = sweep.run_sweep(spec, out, serial=args.serial, scheduler=args.scheduler, n_workers=args.workers,
+                                  retries=args.retries, retry_failed=args.retry_failed, progress=not args.quiet)
+    except KeyboardInterrupt:
+        print(f"ngf: interrupted; the catalog in {out} is consistent, re-run the same command to resume",
+              file=sys.stderr)
+        return 130
+    print(json.dumps(summary, indent=1))
+    return 1 if summary["counts"]["failed"] else 0
+
+
+def _need(value, name: str, usage: str):
+    if value is None:
+        raise InputError(name, None, f"required: {usage}")
+    return value
+
+
 def _output_dir(args, default: str) -> Path:
     out = Path(args.out or default)
     if any((out / name).exists() for name in ("result.json", "calibration.json", "curve.csv")):
@@ -240,6 +288,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default=None, help="output directory (default out/reproduce)")
     r.add_argument("--quiet", action="store_true")
     r.add_argument("--no-creep", action="store_true", help="only Figs. S1, 2 (and S2a): skip the creep figures")
+    _sweep_parser(sub)
     return parser
 
 
@@ -250,6 +299,7 @@ COMMANDS = {
     "intruder": _cmd_intruder,
     "drag-curve": _cmd_drag_curve,
     "creep-curve": _cmd_creep_curve,
+    "sweep": _cmd_sweep,
 }
 
 

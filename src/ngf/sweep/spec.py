@@ -1,0 +1,244 @@
+"""Sweep specification: a TOML file -> validated cases grouped into continuation ladders.
+
+.. code-block:: toml
+
+    [sweep]
+    name = "creep-quick"
+    kind = "intruder"        # "annular" or "intruder": the run schema of every case
+    ladder = "force"         # axis walked in order, each case warm-started from the previous
+    figures = false          # per-case PNGs (off: sweeps keep result.json, profile.csv, fields)
+
+    [base]                   # one run of that schema (ngf.config); mesh may name a preset
+    wall_speed = 1e-5
+    mesh = "coarse"
+    geometry = { distance = 24.0 }
+
+    [axes]                   # the product of every axis (and every [[zip]] group)
+    wall_speed = [1e-5, 1e-4]
+    force = { start = 1.5, stop = 2.1, num = 4 }              # inclusive; scale = "log" too
+    "material.A" = { start = 1.0, stop = 2.0, step = 0.5 }    # inclusive stop
+
+    [[zip]]                  # parameters varied together: one axis of equal-length lists
+    "geometry.inner_radius" = [40.0, 60.0]
+    "geometry.outer_radius" = [120.0, 180.0]
+
+Keys are dotted paths into the run schema. Every case is the base with its axis values
+set, validated by the same pydantic model as a single run (:func:`ngf.config.validate`), and
+keyed by :func:`case_hash` of its full normalized configuration and the ngf version. Cases
+that differ only in the ``ladder`` axis form one ladder, in the order the axis lists them
+(a ladder is run by one task that keeps the warm state in memory); without ``ladder`` each
+case is its own ladder. Ladders are independent and run in parallel.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from .. import __version__
+from ..config import (
+    CREEP_REGULARIZATION, INTRUDER_MESH_PRESETS, INTRUDER_REGULARIZATION, MESH_PRESETS, AnnularRun,
+    IntruderRun, validate,
+)
+from ..errors import InputError
+
+RUN_MODELS = {"annular": AnnularRun, "intruder": IntruderRun}
+
+
+class SweepHeader(BaseModel):
+    """The ``[sweep]`` table."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+    name: str = Field("sweep", min_length=1, description="label of the sweep (catalog, default --out)")
+    kind: Literal["annular", "intruder"] = Field(description="run schema of the cases")
+    ladder: str | None = Field(None, description="axis walked in order with warm starts")
+    figures: bool = Field(False, description="write the per-case PNG figures")
+
+
+@dataclass(frozen=True)
+class Case:
+    hash: str
+    kind: str
+    run: BaseModel
+    params: dict  # axis path -> value of this case
+
+    def label(self) -> str:
+        return ", ".join(f"{k}={_fmt(v)}" for k, v in self.params.items()) or "base"
+
+
+@dataclass
+class Ladder:
+    """An ordered list of cases run by one task (each warm-started from the previous one)."""
+
+    id: str
+    label: str
+    cases: list[Case] = field(default_factory=list)
+
+    def payload(self, cases: list[Case] | None = None) -> dict:
+        """Plain data for a worker: the cases (default all) with their positions."""
+        cases = self.cases if cases is None else cases
+        return {
+            "ladder": self.id, "label": self.label,
+            "cases": [{"hash": c.hash, "kind": c.kind, "config": c.run.model_dump(mode="json"),
+                       "position": self.cases.index(c)} for c in cases],
+        }
+
+
+@dataclass
+class SweepSpec:
+    header: SweepHeader
+    ladders: list[Ladder]
+    text: str = ""
+
+    @property
+    def cases(self) -> list[Case]:
+        return [c for ld in self.ladders for c in ld.cases]
+
+
+def case_hash(kind: str, run: BaseModel) -> str:
+    """Key of a case: hash of its full normalized configuration, its kind and the ngf version."""
+    blob = json.dumps({"kind": kind, "config": run.model_dump(mode="json"), "ngf_version": __version__},
+                      sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    """Read and validate a sweep TOML file (any error is one InputError naming the field)."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("spec", str(path), "an existing TOML file")
+    text = path.read_text()
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("spec", str(path), f"valid TOML ({exc})") from None
+    spec = parse_spec(data)
+    spec.text = text
+    return spec
+
+
+def parse_spec(data: dict) -> SweepSpec:
+    unknown = set(data) - {"sweep", "base", "axes", "zip"}
+    if unknown:
+        raise InputError("spec", sorted(unknown), "tables [sweep], [base], [axes], [[zip]]")
+    header = validate(SweepHeader, data.get("sweep", {}))
+    base = data.get("base", {})
+    axes = [[(key, v) for v in _values(key, spec)] for key, spec in data.get("axes", {}).items()]
+    for i, group in enumerate(data.get("zip", [])):
+        lists = {k: _values(k, v) for k, v in group.items()}
+        if len({len(v) for v in lists.values()}) > 1:
+            raise InputError(f"zip[{i}]", {k: len(v) for k, v in lists.items()}, "lists of equal length")
+        axes.append([tuple(zip(lists, row)) for row in zip(*lists.values())])
+    keys = list(data.get("axes", {})) + [k for g in data.get("zip", []) for k in g]
+    if len(set(keys)) != len(keys):
+        raise InputError("axes", keys, "each parameter on one axis only")
+    if header.ladder is not None and header.ladder not in data.get("axes", {}):
+        raise InputError("sweep.ladder", header.ladder, f"one of the [axes] keys {list(data.get('axes', {}))}")
+
+    ladders: dict[tuple, Ladder] = {}
+    seen = set()
+    for combo in itertools.product(*axes) if axes else [()]:
+        params = {}
+        for item in combo:
+            for key, value in (item if isinstance(item[0], tuple) else (item,)):
+                params[key] = value
+        run = build_run(header.kind, base, params)
+        h = case_hash(header.kind, run)
+        if h in seen:
+            raise InputError("axes", params, "distinct cases (two combinations give the same configuration)")
+        seen.add(h)
+        fixed = tuple((k, v) for k, v in params.items() if k != header.ladder)
+        if header.ladder is None:
+            fixed += (("#", h),)
+        ld = ladders.get(fixed)
+        if ld is None:
+            label = ", ".join(f"{k}={_fmt(v)}" for k, v in fixed if k != "#") or "base"
+            ld = ladders[fixed] = Ladder(id="", label=label)
+        ld.cases.append(Case(h, header.kind, run, params))
+    for ld in ladders.values():
+        ld.id = hashlib.sha256("".join(c.hash for c in ld.cases).encode()).hexdigest()[:12]
+    return SweepSpec(header, list(ladders.values()))
+
+
+def build_run(kind: str, base: dict, params: dict) -> BaseModel:
+    """The base with ``params`` (dotted paths) set, validated by the run schema of ``kind``."""
+    data = copy.deepcopy(base)
+    for key, value in params.items():
+        node = data
+        *parents, leaf = key.split(".")
+        for p in parents:
+            node = node.setdefault(p, {})
+            if not isinstance(node, dict):
+                raise InputError(key, value, f"a path into the {kind} schema ({p} is not a table)")
+        node[leaf] = value
+    _expand_mesh(kind, data)
+    if kind == "intruder" and "regularization" not in data:
+        # as api.intruder_run: floors relative to the wall speed in creep, to V in drag
+        data["regularization"] = (CREEP_REGULARIZATION if data.get("wall_speed") else INTRUDER_REGULARIZATION).model_dump()
+    try:
+        return validate(RUN_MODELS[kind], data)
+    except InputError as exc:
+        where = ", ".join(f"{k}={_fmt(v)}" for k, v in params.items())
+        raise InputError(exc.field + (f" (case {where})" if where else ""), exc.value, exc.allowed) from None
+
+
+def _expand_mesh(kind: str, data: dict) -> None:
+    """``mesh = "coarse"`` -> the preset's settings, with ``mesh_preset`` naming it."""
+    presets = MESH_PRESETS if kind == "annular" else INTRUDER_MESH_PRESETS
+    mesh = data.get("mesh")
+    if isinstance(mesh, str):
+        if mesh not in presets:
+            raise InputError("mesh", mesh, f"one of {', '.join(presets)} or a table of mesh settings")
+        data["mesh"], data["mesh_preset"] = presets[mesh].model_dump(), mesh
+    elif isinstance(mesh, dict):
+        data.setdefault("mesh_preset", None)
+    else:
+        data.setdefault("mesh_preset", "default")
+
+
+def _values(key: str, spec) -> list:
+    """An axis: a list, or ``{start, stop, num[, scale]}`` / ``{start, stop, step}`` (inclusive)."""
+    if isinstance(spec, list):
+        if not spec:
+            raise InputError(f"axes.{key}", spec, "a non-empty list")
+        return spec
+    if not isinstance(spec, dict):
+        raise InputError(f"axes.{key}", spec, "a list or a range table {start, stop, num} / {start, stop, step}")
+    extra = set(spec) - {"start", "stop", "num", "step", "scale"}
+    if extra or "start" not in spec or "stop" not in spec or (("num" in spec) == ("step" in spec)):
+        raise InputError(f"axes.{key}", spec, "{start, stop, num[, scale = 'linear'|'log']} or {start, stop, step}")
+    a, b = float(spec["start"]), float(spec["stop"])
+    if "step" in spec:
+        step = float(spec["step"])
+        if step == 0 or (b - a) / step < 0:
+            raise InputError(f"axes.{key}.step", step, "non-zero, pointing from start to stop")
+        n = int(np.floor((b - a) / step + 1e-9)) + 1
+        return [_round(a + i * step) for i in range(n)]
+    num, scale = spec["num"], spec.get("scale", "linear")
+    if not isinstance(num, int) or num < 1:
+        raise InputError(f"axes.{key}.num", num, "an integer >= 1")
+    if scale == "log":
+        if not (a > 0 and b > 0):
+            raise InputError(f"axes.{key}", spec, "start, stop > 0 for scale = 'log'")
+        return [_round(v) for v in np.geomspace(a, b, num)]
+    if scale != "linear":
+        raise InputError(f"axes.{key}.scale", scale, "'linear' or 'log'")
+    return [_round(v) for v in np.linspace(a, b, num)]
+
+
+def _round(v) -> float:
+    """12 significant digits: a range gives 1e-05, not 9.999999999999999e-06."""
+    return float(f"{float(v):.12g}")
+
+
+def _fmt(v) -> str:
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
