@@ -130,7 +130,10 @@ def parse_spec(data: dict) -> SweepSpec:
     unknown = set(data) - {"sweep", "base", "axes", "zip"}
     if unknown:
         raise InputError("spec", sorted(unknown), "tables [sweep], [base], [axes], [[zip]]")
-    header = validate(SweepHeader, data.get("sweep", {}))
+    try:
+        header = validate(SweepHeader, data.get("sweep", {}))
+    except InputError as exc:
+        raise InputError(f"sweep.{exc.field}", exc.value, exc.allowed) from None
     base = data.get("base", {})
     axes = [[(key, v) for v in _values(key, spec)] for key, spec in data.get("axes", {}).items()]
     for i, group in enumerate(data.get("zip", [])):
