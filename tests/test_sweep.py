@@ -259,10 +259,11 @@ def slow(payload, out, report):  # each case takes 0.4 s longer: time to interru
             time.sleep(0.4)
     return run_ladder(payload, out, rep)
 
-try:
-    run_sweep(sys.argv[1], sys.argv[2], serial=sys.argv[3] == "serial", n_workers=2, task=slow, progress=False)
-except KeyboardInterrupt:
-    sys.exit(130)
+if __name__ == "__main__":  # worker processes are spawned: they import this file
+    try:
+        run_sweep(sys.argv[1], sys.argv[2], serial=sys.argv[3] == "serial", n_workers=2, task=slow, progress=False)
+    except KeyboardInterrupt:
+        sys.exit(130)
 """
 
 
@@ -277,8 +278,11 @@ def _interrupt(tmp_path, mode: str, sig):
     deadline = time.monotonic() + 120
     try:
         while time.monotonic() < deadline:
-            if (out / "catalog.sqlite").exists() and sum(r["status"] == "done" for r in rows(out)) >= 3:
-                break
+            try:
+                if sum(r["status"] == "done" for r in rows(out)) >= 3:
+                    break
+            except sqlite3.OperationalError:  # not created yet
+                pass
             assert proc.poll() is None, "the sweep ended before it could be interrupted"
             time.sleep(0.05)
         if sig == signal.SIGKILL:
