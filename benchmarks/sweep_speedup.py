@@ -3,7 +3,10 @@
 The sweep: 8 independent ladders (wall speeds) of 2 forces each on the reduced creep annulus
 of ``examples/quick-sweep.toml`` (a cold solve, then one warm walk_force step per ladder).
 Each configuration runs into a fresh directory; the time is that of ``run_sweep`` end to
-end (cluster start-up included) and, separately, the sum of the case times (the work).
+end (cluster start-up included) and, separately, the sum of the case times: their ratio is
+the mean number of cases in flight. On a machine whose cores are busy with other jobs the
+case times grow with the workers (each gets a smaller CPU share) and the speed-up is lost
+although the cases do run in parallel; compare ``cases_in_flight`` and the load average.
 
     PYTHONPATH=src python benchmarks/sweep_speedup.py [--workers 1 2] [--keep DIR]
 """
@@ -60,6 +63,7 @@ def main() -> None:
               flush=True)
     one = next((r for r in rows if r["workers"] == 1), None)
     for r in rows:
+        r["cases_in_flight"] = r["case_s_sum"] / r["wall_s"]  # mean concurrency achieved
         if one is not None:
             r["speedup"] = one["wall_s"] / r["wall_s"]
     report = {"rows": rows, "cpu_count": os.cpu_count(), "load_average_after": os.getloadavg(),

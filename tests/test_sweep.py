@@ -310,8 +310,9 @@ def _resume_and_check(spec, out, before):
     assert sorted(counts) == sorted(r["case_hash"] for r in after) and set(counts.values()) == {1}
 
 
-def test_ctrl_c_leaves_a_consistent_catalog_and_the_rerun_resumes(tmp_path):
-    spec, out, rc, before = _interrupt(tmp_path, "serial", signal.SIGINT)
+@pytest.mark.parametrize("mode", ["serial", "dask"])
+def test_ctrl_c_leaves_a_consistent_catalog_and_the_rerun_resumes(tmp_path, mode):
+    spec, out, rc, before = _interrupt(tmp_path, mode, signal.SIGINT)
     assert rc == 130
     assert {r["status"] for r in before.values()} <= {"done", "pending"}  # nothing left running
     _resume_and_check(spec, out, before)
@@ -354,3 +355,13 @@ def test_creep_ladder_warm_starts(tmp_path):
     assert [x["force_over_PaD"] for x in s] == pytest.approx([1.5, 2.0], rel=1e-10)
     assert s[1]["intruder_speed"] < s[0]["intruder_speed"] < 0  # faster creep under the larger force
     assert (tmp_path / "out" / table[1]["result_dir"] / "fields.vtu").exists()
+
+
+def test_cli_bad_input_exits_2(tmp_path, capsys):
+    bad = write_spec(tmp_path, '[sweep]\nkind = "annular"\n[base]\ndim = 1\n[axes]\nwall_speed = [1e-5, 2.0]\n')
+    assert cli.main(["sweep", str(bad), "--out", str(tmp_path / "o")]) == 2
+    assert "wall_speed (case wall_speed=2)" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()  # nothing run, nothing written
+    assert cli.main(["sweep", "status"]) == 2
+    assert cli.main(["sweep", "status", str(tmp_path)]) == 2
+    assert cli.main(["sweep", "export", str(tmp_path)]) == 2
