@@ -127,7 +127,7 @@ class Catalog:
         with self.transaction() as db:
             db.execute(
                 "UPDATE cases SET status = 'running', attempts = attempts + 1, worker = ?, started_at = ?,"
-                " reason = NULL WHERE case_hash = ? AND status != 'done'",
+                " reason = NULL WHERE case_hash = ? AND status IN ('pending', 'running')",
                 (worker, started_at or now(), case_hash),
             )
 
@@ -142,7 +142,8 @@ class Catalog:
             cols[key] = json.dumps(rec[key]) if rec.get(key) is not None else None
         sets = ", ".join(f"{k} = ?" for k in cols)
         with self.transaction() as db:
-            db.execute(f"UPDATE cases SET {sets} WHERE case_hash = ? AND status != 'done'",
+            # attempts >= 1: a record may overtake its "running" event (both travel through Dask)
+            db.execute(f"UPDATE cases SET {sets}, attempts = MAX(attempts, 1) WHERE case_hash = ? AND status != 'done'",
                        (*cols.values(), rec["case_hash"]))
 
     def fail_unfinished(self, hashes, reason: str) -> None:
