@@ -142,10 +142,10 @@ BAD_FILES = [
     ("speed = 1e-3\n[geometry]\ndiameter = 0\n", ["geometry.diameter", "0"]),
     ("speed = 1e-3\n[mesh]\nintruder_size = 0.9\n", ["mesh.intruder_size", "0.9"]),
     ("speed = 1e-3\nforce = 2.0\n", ["speed", "exactly one"]),
-    ("speed = 1e-3\n[sweep]\nparameter = 'speed'\nvalues = [1e-2, -1e-3]\n", ["speed", "-0.001"]),
-    ("speed = 1e-3\n[sweep]\nparameter = 'speed'\nvalues = []\n", ["sweep.values"]),
-    ("speed = 1e-3\n[sweep]\nparameter = 'A'\nvalues = [1.0]\n", ["sweep.parameter", "A"]),
-    ("[sweep]\nparameter = 'force'\nvalues = [1.0]\n", ["sweep", "intruder run"]),
+    ("[sweep]\nkind = 'intruder'\n[base]\nspeed = 1e-3\n[axes]\nspeed = [1e-2, -1e-3]\n", ["speed", "-0.001"]),
+    ("[sweep]\nkind = 'intruder'\n[base]\nspeed = 1e-3\n[axes]\nspeed = []\n", ["axes.speed"]),
+    ("[sweep]\nkind = 'granite'\n", ["sweep.kind", "granite"]),
+    ("[sweep]\nkind = 'intruder'\nladder = 'force'\n[base]\nspeed = 1e-3\n", ["sweep.ladder", "force"]),
 ]
 
 
@@ -209,15 +209,21 @@ def test_config_check_accepts_a_result_config(tmp_path, capsys):
     lines = [f"{k} = {json.dumps(v)}" for k, v in cfg.items() if not isinstance(v, dict)]
     for name, table in ((k, v) for k, v in cfg.items() if isinstance(v, dict)):
         lines += [f"[{name}]", *(f"{k} = {json.dumps(v)}" for k, v in table.items())]
-    lines += ["[sweep]", "parameter = 'speed'", "values = [1e-2, 1e-3, 1e-4]"]
     path = tmp_path / "run.toml"
     path.write_text("\n".join(lines) + "\n")
     assert run(["config", "check", str(path)]) == 0
-    assert "valid intruder run, sweep of 3 values of speed" in capsys.readouterr().out
+    assert "valid intruder run" in capsys.readouterr().out
     from ngf.config import load_run
 
-    loaded, sweep = load_run(path)
-    assert loaded == intruder_run(L=18, speed=1e-3, mesh="coarse") and sweep.values == [1e-2, 1e-3, 1e-4]
+    assert load_run(path) == intruder_run(L=18, speed=1e-3, mesh="coarse")
+
+
+def test_config_check_accepts_the_example_sweeps(capsys):
+    from pathlib import Path
+
+    for spec in sorted(Path(__file__).parents[1].glob("examples/*sweep*.toml")):
+        assert run(["config", "check", str(spec)]) == 0, spec
+        assert "valid" in capsys.readouterr().out
 
 
 def test_config_schema_states_units_and_ranges(capsys):

@@ -32,7 +32,7 @@ def rejected_fields(exc: InputError) -> set[str]:
 def test_material_accepted_iff_every_value_in_its_range(values):
     bad = {f"material.{k}" for k, v in values.items() if not in_range(v, *MATERIAL_RANGES[k])}
     try:
-        run, _ = run_from_dict({"dim": 1, "material": values})
+        run = run_from_dict({"dim": 1, "material": values})
     except InputError as exc:
         assert rejected_fields(exc) == bad
         assert len(exc.lines) == len(bad) and all(" is not allowed: " in line for line in exc.lines)
@@ -50,7 +50,7 @@ def test_intruder_geometry_accepted_iff_the_disc_sits_clear_of_both_walls(r_i, r
     resolved = 0.2 <= math.pi * D / MIN_ELEMENTS_AROUND_INTRUDER  # the default 0.2 d on the disc
     data = {"speed": 1e-3, "geometry": {"inner_radius": r_i, "outer_radius": r_o, "distance": L, "diameter": D}}
     try:
-        run, _ = run_from_dict(data)
+        run = run_from_dict(data)
     except InputError as exc:
         assert not (fits and resolved)
         field = exc.field
@@ -92,7 +92,7 @@ def test_a_runs_config_reads_back_as_the_same_run(tmp_path_factory, wall_speed, 
     run = annular_run(wall_speed=wall_speed, A=A, dim=dim, mesh=mesh)
     path = tmp_path_factory.mktemp("cfg") / "run.toml"
     path.write_text(_toml(run.model_dump(exclude_none=True)))
-    assert load_run(path) == (run, None)
+    assert load_run(path) == run
 
 
 @pytest.mark.parametrize("wall_speed, force, speed", [(0.0, None, 1e-3), (1e-5, 2.0, None)])
@@ -101,4 +101,4 @@ def test_intruder_file_defaults_match_the_api(tmp_path, wall_speed, force, speed
     path = tmp_path / "run.toml"
     path.write_text(_toml({"wall_speed": wall_speed, **({"force": force} if force else {"speed": speed}),
                            "mesh_preset": "coarse"}))
-    assert load_run(path)[0] == intruder_run(speed=speed, force=force, wall_speed=wall_speed, mesh="coarse")
+    assert load_run(path) == intruder_run(speed=speed, force=force, wall_speed=wall_speed, mesh="coarse")

@@ -263,13 +263,15 @@ class RelativeLoad(BaseModel):
     critical_force: float | None = Field(None, gt=0, le=50, description="F_c/(P_a D), in (0, 50]")
 
 
-class Sweep(BaseModel):
-    """A ladder in one control of an intruder run, every point validated as a run of its own:
-    ``speed`` (Fig. 2, drag), ``force`` (Fig. 4) or ``wall_speed`` (Fig. 3) of creep."""
+class SweepHeader(BaseModel):
+    """The ``[sweep]`` table of a sweep spec (:mod:`ngf.sweep.spec`): its cases are the
+    ``[base]`` run with the ``[axes]`` (and ``[[zip]]``) values, each validated as a run."""
 
     model_config = _STRICT
-    parameter: Literal["speed", "force", "wall_speed"] = Field(description="the control that is swept")
-    values: list[float] = Field(min_length=1, max_length=200, description="its values, in the run's units and range")
+    name: str = Field("sweep", min_length=1, description="label of the sweep (catalog, default --out)")
+    kind: Literal["annular", "intruder"] = Field(description="run schema of the cases")
+    ladder: str | None = Field(None, description="axis walked in order with warm starts")
+    figures: bool = Field(False, description="write the per-case PNG figures")
 
 
 def sweep_runs(run: "IntruderRun", parameter: str, values) -> list["IntruderRun"]:
@@ -304,8 +306,8 @@ def read_toml(path: str | Path) -> dict:
         raise InputError(f"config file {path.name}", str(path), f"valid TOML ({exc})") from None
 
 
-def run_from_dict(data: dict) -> tuple[BaseModel, "Sweep | None"]:
-    """A run (and its sweep, if the ``sweep`` table is present) from a file's tables.
+def run_from_dict(data: dict) -> BaseModel:
+    """A run from a file's tables.
 
     The tables are those of ``result.json``'s ``config``: top-level controls and the sections
     ``material``, ``geometry``, ``mesh``, ``regularization``, ``solver``. An optional ``kind``
@@ -317,7 +319,9 @@ def run_from_dict(data: dict) -> tuple[BaseModel, "Sweep | None"]:
     kind = run_kind(data)
     data.pop("kind", None)
     _choose("kind", kind, RUN_KINDS)
-    sweep_data = data.pop("sweep", None)
+    if "sweep" in data:
+        raise InputError("sweep", data["sweep"], "no [sweep] table in a run file: a sweep spec has [sweep], "
+                         "[base] and [axes] (examples/quick-sweep.toml)")
     presets = INTRUDER_MESH_PRESETS if kind == "intruder" else MESH_PRESETS
     preset = data.get("mesh_preset", "default")
     if preset is not None:
@@ -329,14 +333,7 @@ def run_from_dict(data: dict) -> tuple[BaseModel, "Sweep | None"]:
         wall = data.get("wall_speed", 0.0)
         base = default_regularization(wall if isinstance(wall, (int, float)) else 0.0)
         data["regularization"] = {**base.model_dump(), **data.get("regularization", {})}
-    run = validate(RUN_KINDS[kind], data)
-    if sweep_data is None:
-        return run, None
-    if kind != "intruder":
-        raise InputError("sweep", sweep_data, "a sweep of an intruder run (speed, force or wall_speed)")
-    sweep = validate(Sweep, sweep_data, prefix="sweep.")
-    sweep_runs(run, sweep.parameter, sweep.values)
-    return run, sweep
+    return validate(RUN_KINDS[kind], data)
 
 
 def _choose(field: str, name, allowed: dict) -> None:
@@ -345,15 +342,16 @@ def _choose(field: str, name, allowed: dict) -> None:
         raise InputError(field, name, f"one of {', '.join(allowed)}")
 
 
-def load_run(path: str | Path) -> tuple[BaseModel, "Sweep | None"]:
+def load_run(path: str | Path) -> BaseModel:
     """Read and validate a run file (TOML); see :func:`run_from_dict`."""
     return run_from_dict(read_toml(path))
 
 
 def schema() -> dict:
-    """JSON schemas of every run kind and of the sweep table (units and ranges in descriptions)."""
+    """JSON schemas of every run kind and of a sweep spec's ``[sweep]`` table (units and
+    ranges in the descriptions; a spec's ``[base]`` is a run of its ``kind``)."""
     return {"annular": AnnularRun.model_json_schema(), "intruder": IntruderRun.model_json_schema(),
-            "sweep": Sweep.model_json_schema()}
+            "sweep": SweepHeader.model_json_schema()}
 
 
 def validate(model: type[BaseModel], data: dict, prefix: str = "") -> BaseModel:
