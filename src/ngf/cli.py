@@ -201,8 +201,15 @@ def _cmd_reproduce(args) -> int:
     from .studies.reproduce import reproduce
 
     out = Path(args.out or "out/reproduce")
-    summary = reproduce(out, full=args.full, log=_progress_log(args),
-                        creep=not args.no_creep)
+    engine = {"progress": not args.quiet}
+    if args.serial or args.workers or args.scheduler:
+        engine.update(serial=args.serial, n_workers=args.workers, scheduler=args.scheduler)
+    try:
+        summary = reproduce(out, full=args.full, log=_progress_log(args), creep=not args.no_creep, engine=engine)
+    except KeyboardInterrupt:
+        print(f"ngf: interrupted; finished studies are kept in {out}, re-run the same command to resume",
+              file=sys.stderr)
+        return 130
     print(json.dumps(summary, indent=1))
     print(f"report: {out / 'report.md'}")
     return 0
@@ -330,6 +337,10 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default=None, help="output directory (default out/reproduce)")
     r.add_argument("--quiet", action="store_true")
     r.add_argument("--no-creep", action="store_true", help="only Figs. S1, 2 (and S2a): skip the creep figures")
+    where = r.add_mutually_exclusive_group()
+    where.add_argument("--serial", action="store_true", help="run the studies in this process (quick mode's default)")
+    where.add_argument("--workers", type=int, default=None, help="LocalCluster workers (full mode: one per core)")
+    where.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of a running dask.distributed scheduler")
     cfg = sub.add_parser("config", help="the run configuration: print its schema, or check a TOML file")
     cfg.add_argument("action", choices=("schema", "check"), help="schema: JSON schema with units and ranges; check: validate FILE")
     cfg.add_argument("file", nargs="?", default=None, help="TOML file with the tables of result.json's config")

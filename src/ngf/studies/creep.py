@@ -28,16 +28,20 @@ def point_dir(out: Path, force: float, wall_speed: float) -> Path:
     return out / f"F={force:.4g},W={wall_speed:.3g}"
 
 
-def creep_study(run, out: str | Path, forces=(), wall_speeds=(), critical_force=None, log=print) -> dict:
+def creep_study(run, out: str | Path, forces=(), wall_speeds=(), critical_force=None, log=print,
+                on_saved=None) -> dict:
     """One creep family from the base state ``(run.force, run.wall_speed)``: the force ladder
-    (Fig. 4) and the wall-speed ladder (Fig. 3); see :func:`ngf.api.creep_curve`."""
+    (Fig. 4) and the wall-speed ladder (Fig. 3); see :func:`ngf.api.creep_curve`.
+    ``on_saved(result, path)`` is called for each point once it is on disk."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
 
     def save(res, ladder):
         res.data["critical_force_over_PaD"] = critical_force
         res.data["force_ratio"] = None if critical_force is None else res["force_over_PaD"] / critical_force
-        res.write(point_dir(out, res["config"]["force"], res["config"]["wall_speed"]))
+        path = res.write(point_dir(out, res["config"]["force"], res["config"]["wall_speed"]))
+        if on_saved is not None:
+            on_saved(res, path)
         log(f"creep: F/(P_a D) = {res['force_over_PaD']:.4g}, wall speed {res['wall_speed']:.3g}, "
             f"V_c = {res['intruder_speed']:.4g}")
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import plots
 from ..results import write_curves_csv
-from .creep import PAPER_CREEP_SLOPE, creep_study, point_dir, summarize
+from .creep import PAPER_CREEP_SLOPE, point_dir, summarize
 
 PAPER_FLUIDITY_RATIO = 6.0  # g at the intruder, F/F_c = 0.95 over 0.75 (Fig. 5b, "about six")
 BASE_RATIO, BASE_WALL_SPEED = 0.75, 1e-5
@@ -37,34 +37,37 @@ def plan(full: bool) -> dict:
     return families
 
 
-def figure_creep(out: Path, full: bool, drag_cases: dict, log) -> dict:
+def figure_creep(out: Path, full: bool, drag_cases: dict, log, engine: dict | None = None) -> dict:
     """Run (or reuse) the families, draw Figs. 3, 4, 5 (and S2b-c, S3), return the numbers.
 
-    ``drag_cases`` maps ``"L<L>-<mesh>"`` to the Fig. 2 summaries (curve and ``F_c``).
+    ``drag_cases`` maps ``"L<L>-<mesh>"`` to the Fig. 2 summaries (curve and ``F_c``); the
+    families run on the sweep engine (:func:`ngf.studies.engine.run_units`, ``engine``).
     """
+    from .engine import run_units
+
     critical_forces = {k: v["critical_force_over_PaD"] for k, v in drag_cases.items()}
-    results = {name: run_family(out, name, spec, critical_forces, log) for name, spec in plan(full).items()}
+    families = {name: family(name, spec, critical_forces) for name, spec in plan(full).items()}
+    run_units([u for u in families.values() if not (out / "cases" / u.name / "summary.json").exists()],
+              out, engine, log)
+    results = {name: summarize(out / "cases" / u.name, u.run.force, u.run.wall_speed, u.options["forces"],
+                               u.options["wall_speeds"]) for name, u in families.items()}
     reference = "L24-default-W1e-05" if full else "L24-coarse-W1e-05"
     drag = drag_cases.get("L24-" + reference.split("-")[1]) or next(iter(drag_cases.values()))
     return {"families": results, "reference": reference, **_figures(out, results, reference, drag)}
 
 
-def run_family(out: Path, name: str, spec: tuple, critical_forces: dict, log) -> dict:
-    """One family of :func:`plan` under ``out/cases/creep-<name>``, reused if its summary exists.
+def family(name: str, spec: tuple, critical_forces: dict):
+    """The study unit of one family of :func:`plan` (``DIR/cases/creep-<name>``).
 
     ``F_c`` is that of the same ``L`` and mesh, else of the same ``L`` on the default mesh.
     """
     from ..api import intruder_run
+    from .engine import creep_unit
 
     L, mesh, w, ratios, speeds = spec
     fc = critical_forces.get(f"L{L:g}-{mesh}") or critical_forces.get(f"L{L:g}-default")
-    case = out / "cases" / f"creep-{name}"
-    base, forces = BASE_RATIO * fc, [r * fc for r in ratios]
-    if (case / "summary.json").exists():
-        return summarize(case, base, w, forces, speeds)
-    log(f"reproduce: creep family {name} (F_c = {fc:.4f})")
-    run = intruder_run(L=L, force=base, wall_speed=w, mesh=mesh)
-    return creep_study(run, case, forces=forces, wall_speeds=speeds, critical_force=fc, log=log)
+    run = intruder_run(L=L, force=BASE_RATIO * fc, wall_speed=w, mesh=mesh)
+    return creep_unit(f"creep-{name}", run, [r * fc for r in ratios], speeds, fc)
 
 
 def _ladder(summary: dict, key: str):

@@ -25,17 +25,20 @@ def point_dir(out: Path, speed: float) -> Path:
     return out / f"V={speed:.3g}"
 
 
-def drag_study(run, out: str | Path, speeds=None, log=print, checks: bool = True) -> dict:
+def drag_study(run, out: str | Path, speeds=None, log=print, checks: bool = True, on_saved=None) -> dict:
     """Run the drag chain for ``run`` (its geometry, mesh, variant) and write the figure.
 
     ``checks``: see :func:`ngf.api.drag_curve`; their outcome is in ``summary.json``.
+    ``on_saved(result, path)`` is called for each point once it is on disk.
     """
     out = Path(out)
     speeds = sorted(speeds or DEFAULT_SPEEDS, reverse=True)
     out.mkdir(parents=True, exist_ok=True)
 
     def save(res):
-        res.write(point_dir(out, abs(res["intruder_speed"])))
+        path = res.write(point_dir(out, abs(res["intruder_speed"])))
+        if on_saved is not None:
+            on_saved(res, path)
         log(f"drag: V = {abs(res['intruder_speed']):.3g}, F/(P_a D) = {res['force_over_PaD']:.4f}")
 
     drag_curve(run, speeds, log=log, on_point=save, checks=checks)

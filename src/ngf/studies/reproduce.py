@@ -66,7 +66,7 @@ def figure_s1(out: Path, full: bool, log) -> dict:
 FIG2_FULL_CASES = [(18.0, "default"), (24.0, "default"), (34.0, "default"), (24.0, "coarse"), (24.0, "fine")]
 
 
-def figure_2(out: Path, full: bool, log) -> dict:
+def figure_2(out: Path, full: bool, log, engine: dict | None = None) -> dict:
     """Fig. 2 and, in full mode, Fig. S2a: one drag chain per geometry and mesh, reused if done.
 
     Full mode runs the checks (regularization, rough bracket, force control) on the
@@ -75,21 +75,18 @@ def figure_2(out: Path, full: bool, log) -> dict:
     """
     from ..api import intruder_run
     from ..model import Material
-    from .drag import DEFAULT_SPEEDS, PAPER_CRITICAL_FORCE, acceptance, drag_study, summarize
+    from .drag import DEFAULT_SPEEDS, PAPER_CRITICAL_FORCE, acceptance, summarize
+    from .engine import drag_unit, run_units
 
     speeds = DEFAULT_SPEEDS if full else [10.0 ** -k for k in range(2, 8)]
     cases = FIG2_FULL_CASES if full else [(24.0, "coarse")]
     reference = "L24-default" if full else "L24-coarse"
-    results = {}
-    for L, mesh in cases:
-        name = f"L{L:g}-{mesh}"
-        case = out / "cases" / f"fig2-{name}"
-        if (case / "summary.json").exists():
-            results[name] = summarize(case, speeds, L)
-            continue
-        log(f"reproduce: drag chain L/d = {L:g}, {mesh} mesh")
-        run = intruder_run(L=L, speed=speeds[0], mesh=mesh)
-        results[name] = drag_study(run, case, speeds, log, checks=full and name == reference)
+    names = {f"L{L:g}-{mesh}": L for L, mesh in cases}
+    todo = [drag_unit(f"fig2-{name}", intruder_run(L=L, speed=speeds[0], mesh=name.split("-")[1]), speeds,
+                      checks=full and name == reference)
+            for name, L in names.items() if not (out / "cases" / f"fig2-{name}" / "summary.json").exists()]
+    run_units(todo, out, engine, log)
+    results = {name: summarize(out / "cases" / f"fig2-{name}", speeds, L) for name, L in names.items()}
     import shutil
 
     curves = [(f"L/d = {v['L_over_d']:g}, {k.split('-')[1]}", np.array(v["speed"]), np.array(v["force_over_PaD"]))
@@ -214,20 +211,23 @@ def _report(summary: dict) -> str:
     return "\n".join(lines)
 
 
-def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True) -> dict:
+def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True, engine: dict | None = None) -> dict:
     """Run the studies, write ``report.md``, ``summary.json`` and the figures to ``out``.
 
     ``creep=False`` stops after Figs. S1, 2 (and S2a): the report says the creep figures
-    were not run.
+    were not run. The drag chains and creep families run on the sweep engine
+    (:mod:`ngf.studies.engine`); ``engine`` selects where (default: in this process for
+    quick mode, a LocalCluster with a worker per core for full mode).
     """
     from .. import __version__
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    engine = {"serial": not full, **(engine or {})}
     t0 = time.perf_counter()
     summary = {"mode": "full" if full else "quick", "ngf_version": __version__, "fig_s1": figure_s1(out, full, log)}
     try:
-        summary["fig_2"] = figure_2(out, full, log)
+        summary["fig_2"] = figure_2(out, full, log, engine)
         fig2 = summary["fig_2"]
         summary["critical_force_over_PaD"] = fig2["cases"][fig2["reference"]]["critical_force_over_PaD"]
     except ConvergenceError as exc:  # reported, never replaced by a number
@@ -240,7 +240,7 @@ def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True
         from .creep_figures import figure_creep
 
         try:
-            summary["creep"] = creep = figure_creep(out, full, summary["fig_2"]["cases"], log)
+            summary["creep"] = creep = figure_creep(out, full, summary["fig_2"]["cases"], log, engine)
             summary["creep_slope"] = creep["creep_slope"]
             summary["fluidity_ratio_095_075"] = creep["fluidity_ratio_095_075"]
         except ConvergenceError as exc:

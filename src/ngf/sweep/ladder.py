@@ -121,6 +121,19 @@ def _files(path: Path) -> list[str]:
     return sorted(p.name for p in path.iterdir() if not p.name.startswith("."))
 
 
+def finished_record(case_hash: str, res, path: Path, out: Path, started: str, seconds: float,
+                    start: str = "cold") -> dict:
+    """The catalog record of a case whose Result was written to ``path`` (under ``out``)."""
+    host, pid = socket.gethostname(), os.getpid()
+    return {"case_hash": case_hash, "started_at": started, "worker": f"{host}:{pid}", "host": host,
+            "status": "done", "reason": None, "start": start, "seconds": seconds, "scalars": scalars(res.data),
+            "timings": res.data.get("timings", {}),
+            "provenance": {**{k: res.data.get(k) for k in PROVENANCE_KEYS},
+                           "host": host, "pid": pid, "platform": platform.platform()},
+            "result_dir": str(Path(path).relative_to(out)), "files": _files(Path(path)) + ["done.json"],
+            "finished_at": now()}
+
+
 def run_ladder(payload: dict, out: str, report=None, log_dir: str | None = None) -> list[dict]:
     """Run the cases of ``payload`` (from :meth:`Ladder.payload`) in order; return their records."""
     report = report or (lambda event: None)
@@ -161,12 +174,7 @@ def run_ladder(payload: dict, out: str, report=None, log_dir: str | None = None)
                 if not figures:
                     res.writers = {k: v for k, v in res.writers.items() if not k.endswith(".png")}
                 path = res.write(case_dir(out, h))
-                rec.update(status="done", reason=None, start=start, seconds=seconds, scalars=scalars(res.data),
-                           timings=res.data.get("timings", {}),
-                           provenance={**{k: res.data.get(k) for k in PROVENANCE_KEYS},
-                                       "host": host, "pid": pid, "platform": platform.platform()},
-                           result_dir=str(Path("cases") / h), files=_files(path) + ["done.json"],
-                           finished_at=now())
+                rec = finished_record(h, res, path, out, started, seconds, start)
                 atomic_write_text(done, json.dumps(rec, indent=1))  # last: the case is finished
                 log(f"case {h}: done ({start} start) in {seconds:.2f} s")
             except ConvergenceError as exc:

@@ -66,12 +66,13 @@ class Ladder:
     id: str
     label: str
     cases: list[Case] = field(default_factory=list)
+    context: dict = field(default_factory=dict)  # plain data for a custom task (a study unit)
 
     def payload(self, cases: list[Case] | None = None) -> dict:
         """Plain data for a worker: the cases (default all) with their positions."""
         cases = self.cases if cases is None else cases
         return {
-            "ladder": self.id, "label": self.label,
+            "ladder": self.id, "label": self.label, "context": self.context,
             "cases": [{"hash": c.hash, "kind": c.kind, "config": c.run.model_dump(mode="json"),
                        "position": self.cases.index(c)} for c in cases],
         }

@@ -1,0 +1,38 @@
+"""The paper's studies on the sweep engine (``ngf.studies.engine``): two creep families of the
+reduced geometry as units on a 2-worker LocalCluster, recorded in the catalog, identical to
+the direct study, and not rerun when the reproduction is run again."""
+
+import json
+
+import pytest
+
+from ngf.api import intruder_run
+from ngf.studies.creep import summarize
+from ngf.studies.engine import creep_unit, run_units
+from ngf.sweep.catalog import open_existing
+
+SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}
+SMALL_MESH = {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}
+
+
+def family(wall_speed):
+    run = intruder_run(L=8.0, force=1.5, wall_speed=wall_speed, mesh_settings=SMALL_MESH, **SMALL)
+    return creep_unit(f"creep-W{wall_speed:g}", run, [2.0], [wall_speed / 10], critical_force=None)
+
+
+def test_families_run_on_two_workers_and_resume(tmp_path):
+    units = [family(1e-5), family(1e-4)]
+    engine = {"serial": False, "n_workers": 2, "progress": False}
+    summary = run_units(units, tmp_path, engine, log=lambda m: None)
+    assert summary["counts"]["done"] == 6 and summary["run_now"] == 6
+    rows = open_existing(tmp_path).rows()
+    assert len(rows) == 6 and {r["status"] for r in rows} == {"done"}
+    for r in rows:  # every point's Result and its record beside it
+        assert (tmp_path / r["result_dir"] / "result.json").exists()
+        assert json.loads((tmp_path / r["result_dir"] / "done.json").read_text())["case_hash"] == r["case_hash"]
+    s = summarize(tmp_path / "cases" / "creep-W1e-05", 1.5, 1e-5, [2.0], [1e-6])
+    assert s["force_ladder"]["intruder_speed"][1] / 1e-5 == pytest.approx(-0.16289, rel=1e-3)  # as test_creep
+    assert s["wall_speed_ladder"]["intruder_speed"][0] / 1e-6 == pytest.approx(-0.03344, rel=1e-3)
+    again = run_units(units, tmp_path, engine, log=lambda m: None)
+    assert again["run_now"] == 0 and again["counts"]["done"] == 6
+    assert len(open_existing(tmp_path).rows()) == 6
