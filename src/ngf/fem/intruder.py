@@ -579,13 +579,15 @@ def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: floa
 
 
 def walk_force_by_speed(problem: IntruderProblem, force_over_PaD: float, decades_per_step: float = 0.5,
-                        tolerance: float = 1e-2, max_steps: int = 12) -> NewtonRecord:
+                        close: float = 0.05, max_steps: int = 12) -> NewtonRecord:
     """Force control across the stiff stretch near and above ``F_c``, where a few per cent in
     ``F`` move the creep speed by decades and Newton in ``F`` stalls: the speed is walked
     instead (speed control, the force free). Secant steps in ``log10 V`` on the creep curve
     ``F(V)`` (monotone there), each at most ``decades_per_step`` and each continued from the
-    last converged state, until ``F`` is within ``tolerance`` of the target; then force
-    control at the target from there.
+    last converged state, until the next secant step would be shorter than ``close`` decades
+    (or ``F`` is within 1e-3 of the target); then force control at the target from there. (A
+    1 % force tolerance left 40 % in ``V`` to the force-controlled Newton near ``F_c``, where
+    ``F(V)`` is flat: 11 damped iterations.)
 
     Falls back to :func:`walk_force` if the intruder does not move along the load.
     """
@@ -604,11 +606,13 @@ def walk_force_by_speed(problem: IntruderProblem, force_over_PaD: float, decades
     rec.merge(at(x))
     f, slope = problem.forces()["multiplier"], None
     for _ in range(max_steps):
-        if abs(f - target) <= tolerance * abs(target):
+        if abs(f - target) <= 1e-3 * abs(target):
             break
         probe = np.sign(target - f) * decades_per_step / 2
         dx = probe if slope is None or slope <= 0 else float(np.clip(slope * (target - f), -decades_per_step,
                                                                      decades_per_step))
+        if dx != probe and abs(dx) < close:
+            break
         rec.merge(follow_path(at, problem.state, x, x + dx, decades_per_step, decades_per_step / 32, problem.log))
         f_new = problem.forces()["multiplier"]
         slope = dx / (f_new - f) if f_new != f else None
