@@ -136,7 +136,7 @@ def _creep_report(summary: dict) -> list[str]:
         "",
         *_settings(creep),
         "Speeds in the figures are magnitudes; the creep is against the wall's motion.",
-        "Data: fig3.csv, fig4.csv; every point's result.json under cases/.",
+        "Data: figN.csv beside each figN.png; every point's result.json under cases/, the catalog in catalog.sqlite.",
         "",
     ]
 
