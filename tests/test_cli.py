@@ -382,3 +382,13 @@ def test_interrupt_exits_130_and_leaves_no_files(tmp_path):
     assert "Traceback" not in err
     assert not (out / "result.json").exists() and not (out / "profile.csv").exists()
     assert not list(out.glob(".ngf-tmp-*")) if out.exists() else True
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["reproduce", "--workers", "0"], "--workers"),
+    (["reproduce", "--workers", "-2"], "--workers"),
+])
+def test_reproduce_rejects_bad_engine_options(argv, field, tmp_path, capsys):
+    assert run(argv + ["--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert field in err and "Traceback" not in err and not (tmp_path / "r").exists()

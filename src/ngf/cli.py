@@ -202,7 +202,9 @@ def _cmd_reproduce(args) -> int:
 
     out = Path(args.out or "out/reproduce")
     engine = {"progress": not args.quiet}
-    if args.serial or args.workers or args.scheduler:
+    if args.workers is not None and args.workers < 1:
+        raise InputError("--workers", args.workers, "an integer >= 1")
+    if args.serial or args.workers is not None or args.scheduler:
         engine.update(serial=args.serial, n_workers=args.workers, scheduler=args.scheduler)
     try:
         summary = reproduce(out, full=args.full, log=_progress_log(args), creep=not args.no_creep, engine=engine)
