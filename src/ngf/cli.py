@@ -14,8 +14,13 @@ import re
 import sys
 from pathlib import Path
 
-from . import __version__, api, config
-from .errors import ConvergenceError, InputError
+# One BLAS thread unless the user sets it: UMFPACK's BLAS threads spin-wait for a core, and
+# with any other process on the machine a factorization took 7-40 s instead of 1.5-3 s
+# (docs/benchmarks.md). Set before NumPy and NGSolve load OpenBLAS.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from . import __version__, api, config  # noqa: E402
+from .errors import ConvergenceError, InputError  # noqa: E402
 
 
 def _annular_parser(sub) -> None:
