@@ -1,0 +1,179 @@
+"""The named benchmark cases of ``benchmarks/run.py``: each solves one problem and returns
+its measurements as a flat dict.
+
+Every case reports the Newton record of the solve it times (iterations, factorizations,
+assembly / factorization / solve seconds), the meshing seconds, the wall seconds, and
+``one_factorization_s``: one extra factorization of the Jacobian at the converged state,
+timed after the solve (the floor: a direct steady solve can not cost less than that).
+``ratio_to_factorization`` is ``(wall_s - mesh_s) / one_factorization_s``: the solve, from
+the mesh to the converged state, in units of that floor. Meshing is excluded (it is not
+a solver cost and is reported separately).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+# F_c/(P_a D): the drag force at V sqrt(rho_s/P_a) = 1e-7, Omega = 0, L/d = 24, measured per
+# mesh preset (docs/intruder.md, Fig. 2 table; computing it costs ~25 min, so it is a constant
+# here, not recomputed).
+CRITICAL_FORCE = {"coarse": 2.4138, "default": 2.4168, "fine": 2.4247}
+CREEP_RATIO = 0.75  # F/F_c of the `creep` case
+WARM_RATIO = 0.85  # F/F_c of `creep-warm`: the next step of the quick-mode force ladder
+WALL_SPEED = 1e-5  # Omega R_i sqrt(rho_s/P_a) of `annular`, `creep`, `creep-warm`
+DRAG_SPEED = 1e-7  # V sqrt(rho_s/P_a) of `drag`
+L_OVER_D = 24.0
+
+
+def _log(quiet: bool):
+    if quiet:
+        return lambda msg: None
+    return lambda msg: print(msg, file=sys.stderr, flush=True)
+
+
+def one_factorization(form, state, freedofs, linear_solver: str) -> float:
+    """Seconds of one factorization of the Jacobian of ``form`` at ``state`` (assembled first,
+    not timed): the floor of a direct steady solve."""
+    from ngsolve import TaskManager
+
+    with TaskManager():
+        form.AssembleLinearization(state.vec)
+        t0 = time.perf_counter()
+        inv = form.mat.Inverse(freedofs, inverse=linear_solver)
+        seconds = time.perf_counter() - t0
+    del inv
+    return seconds
+
+
+def _record(rec, wall_s: float, mesh_s: float, floor_s: float, dofs: int, elements: int) -> dict:
+    solve_s = wall_s - mesh_s
+    return {
+        "dofs": dofs, "elements": elements, "newton_iterations": rec.iterations,
+        "factorizations": rec.factorizations, "linear_solves": rec.factorizations,
+        "assembly_s": rec.timings.get("assembly", 0.0), "factorization_s": rec.timings.get("factorization", 0.0),
+        "solve_s": rec.timings.get("solve", 0.0), "mesh_s": mesh_s, "wall_s": wall_s,
+        "one_factorization_s": floor_s, "ratio_to_factorization": solve_s / floor_s,
+        "factorization_s_per_factorization": rec.timings.get("factorization", 0.0) / max(rec.factorizations, 1),
+    }
+
+
+def annular(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False) -> list[dict]:
+    """2D annular shear, no intruder, wall speed 1e-5, from the 1D solution."""
+    from ngf.api import annular_run
+    from ngf.fem.annular import _residual_form, solve_annular_2d
+
+    run = annular_run(wall_speed=WALL_SPEED, dim=2, mesh=mesh, solver={"linear_solver": linear_solver})
+    t0 = time.perf_counter()
+    sol = solve_annular_2d(run, log=_log(quiet))
+    wall = time.perf_counter() - t0
+    space = sol.state.space
+    floor = one_factorization(_residual_form(space, sol.law), sol.state, space.FreeDofs(), linear_solver)
+    out = _record(sol.record, wall, sol.timings["mesh"], floor, space.ndof, sol.mesh.ne)
+    out.update(case="annular", mesh=mesh, stress_ratio_wall=sol.wall_torque_stress_ratio())
+    return [out]
+
+
+def _intruder_outputs(pb) -> dict:
+    return {"intruder_speed": pb.intruder_speed(), "force_over_PaD": pb.forces()["multiplier"],
+            "L_over_d": pb.run.geometry.distance, "wall_speed": pb.run.wall_speed}
+
+
+def drag(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False) -> list[dict]:
+    """Drag, wall at rest: V sqrt(rho_s/P_a) = 1e-7, L/d = 24, from cold (the designed path:
+    solve at 1e-2, walk the speed down)."""
+    from ngf.api import _intruder_problem, intruder_run
+
+    run = intruder_run(L=L_OVER_D, speed=DRAG_SPEED, wall_speed=0.0, mesh=mesh,
+                       solver={"linear_solver": linear_solver})
+    t0 = time.perf_counter()
+    pb = _intruder_problem(run, _log(quiet))
+    wall = time.perf_counter() - t0
+    floor = one_factorization(pb.form(), pb.state, pb.space.FreeDofs(), linear_solver)
+    out = _record(pb.record, wall, pb.timings["mesh"], floor, pb.space.ndof, pb.mesh.ne)
+    out.update(case="drag", mesh=mesh, speed=DRAG_SPEED, **_intruder_outputs(pb))
+    return [out]
+
+
+def _creep_problem(mesh: str, linear_solver: str, quiet: bool, run_overrides: dict | None = None):
+    from ngf.api import intruder_run
+
+    force = CREEP_RATIO * CRITICAL_FORCE[mesh]
+    run = intruder_run(L=L_OVER_D, force=force, wall_speed=WALL_SPEED, mesh=mesh,
+                       solver={"linear_solver": linear_solver}, **(run_overrides or {}))
+    return run
+
+
+def creep(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False, _keep: list | None = None) -> list[dict]:
+    """Creep: L/d = 24, F = 0.75 F_c, wall speed 1e-5, cold (1D annular state, Stokes start,
+    F = 0, force steps: ``IntruderProblem.cold_creep_solve``)."""
+    from ngf.fem.intruder import IntruderProblem
+
+    run = _creep_problem(mesh, linear_solver, quiet)
+    t0 = time.perf_counter()
+    pb = IntruderProblem(run, speed_scale=run.wall_speed, log=_log(quiet))
+    pb.cold_creep_solve(run.force)
+    wall = time.perf_counter() - t0
+    floor = one_factorization(pb.form(), pb.state, pb.space.FreeDofs(), linear_solver)
+    out = _record(pb.record, wall, pb.timings["mesh"], floor, pb.space.ndof, pb.mesh.ne)
+    out.update(case="creep", mesh=mesh, force_ratio=CREEP_RATIO, critical_force_over_PaD=CRITICAL_FORCE[mesh],
+               creep_speed_over_wall_speed=pb.intruder_speed() / WALL_SPEED, **_intruder_outputs(pb))
+    if _keep is not None:
+        _keep.append(pb)
+    return [out]
+
+
+def creep_warm(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False) -> list[dict]:
+    """The next force step, warm: from the converged `creep` state (0.75 F_c) to 0.85 F_c by
+    ``walk_force``. The `creep` solve is the set-up and is reported as its own record first
+    (so one process measures both; its peak memory is the shared one)."""
+    from ngf.fem.intruder import walk_force
+    from ngf.fem.newton import NewtonRecord
+
+    keep: list = []
+    records = creep(mesh, linear_solver, quiet, _keep=keep)
+    pb = keep[0]
+    pb.record = NewtonRecord()  # count the warm step alone
+    force = WARM_RATIO * CRITICAL_FORCE[mesh]
+    t0 = time.perf_counter()
+    walk_force(pb, force)
+    wall = time.perf_counter() - t0
+    floor = one_factorization(pb.form(), pb.state, pb.space.FreeDofs(), linear_solver)
+    out = _record(pb.record, wall, 0.0, floor, pb.space.ndof, pb.mesh.ne)
+    out.update(case="creep-warm", mesh=mesh, force_ratio=WARM_RATIO, from_force_ratio=CREEP_RATIO,
+               critical_force_over_PaD=CRITICAL_FORCE[mesh],
+               creep_speed_over_wall_speed=pb.intruder_speed() / WALL_SPEED, **_intruder_outputs(pb))
+    return records + [out]
+
+
+def tiny(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False) -> list[dict]:
+    """A seconds-long 2D annular case (R_i = 10, R_o = 16, coarse mesh): the runner's contract
+    in the tests, not a benchmark."""
+    from ngf.api import annular_run
+    from ngf.fem.annular import _residual_form, solve_annular_2d
+
+    run = annular_run(wall_speed=WALL_SPEED, dim=2, geometry={"inner_radius": 10.0, "outer_radius": 16.0},
+                      mesh_settings={"wall_size": 0.8, "outer_size": 3.0},
+                      solver={"linear_solver": linear_solver})
+    t0 = time.perf_counter()
+    sol = solve_annular_2d(run, log=_log(quiet))
+    wall = time.perf_counter() - t0
+    space = sol.state.space
+    floor = one_factorization(_residual_form(space, sol.law), sol.state, space.FreeDofs(), linear_solver)
+    out = _record(sol.record, wall, sol.timings["mesh"], floor, space.ndof, sol.mesh.ne)
+    out.update(case="tiny", mesh="tiny")
+    return [out]
+
+
+CASES = {"annular": annular, "drag": drag, "creep": creep, "creep-warm": creep_warm, "tiny": tiny}
+PUBLIC = ("annular", "drag", "creep", "creep-warm")  # `tiny` is for the tests
+
+
+def environment() -> dict:
+    import platform
+
+    import ngsolve
+
+    return {"ngsolve": ngsolve.__version__, "cpu_count": os.cpu_count(), "platform": platform.platform(),
+            "threads": int(os.environ.get("NGF_BENCH_THREADS", "0")) or None}
