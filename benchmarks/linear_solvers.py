@@ -12,6 +12,7 @@ whether it is cheaper than a new ``Inverse`` (i.e. whether the symbolic analysis
 
     PYTHONPATH=src python benchmarks/linear_solvers.py [--problem creep|annular] [--mesh coarse|default|fine]
                                                        [--solvers umfpack pardiso sparsecholesky superlu]
+                                                       [--threads N]   (with OPENBLAS_NUM_THREADS=N)
 
 ``sparsecholesky`` assumes a symmetric matrix: on ours it returns a wrong answer (see the
 residuals). ``pardiso`` needs MKL (``pip install mkl``); if it is missing the row says so.
@@ -127,7 +128,13 @@ def main() -> None:
     p.add_argument("--problem", default="creep", choices=["creep", "annular"])
     p.add_argument("--mesh", default="default", choices=["coarse", "default", "fine"])
     p.add_argument("--solvers", nargs="+", default=["umfpack", "pardiso", "sparsecholesky", "superlu"])
+    p.add_argument("--threads", type=int, default=None,
+                   help="NGSolve threads (set OPENBLAS_NUM_THREADS to the same in the environment for BLAS)")
     args = p.parse_args()
+    if args.threads:
+        import ngsolve
+
+        ngsolve.SetNumThreads(args.threads)
     load0 = os.getloadavg()
     t0 = time.perf_counter()
     form, state, freedofs, scale_fn, ne = (creep_jacobian if args.problem == "creep" else annular_jacobian)(args.mesh)
@@ -147,7 +154,8 @@ def main() -> None:
             print(f"  {s:15s} not available: {row['error']}", flush=True)
     out = {"problem": args.problem, "mesh": args.mesh, "dofs": ndof, "elements": ne, "rows": rows,
            "load_average_before": load0, "load_average_after": os.getloadavg(),
-           "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, **cases.environment()}
+           "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, **cases.environment(),
+           "threads": args.threads, "openblas_threads": os.environ.get("OPENBLAS_NUM_THREADS")}
     print(json.dumps(out, sort_keys=True))
 
 

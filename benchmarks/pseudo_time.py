@@ -139,7 +139,13 @@ def main() -> None:
     p.add_argument("--v-tolerance", type=float, default=1e-3, help="relative tolerance on V_c")
     p.add_argument("--max-steps", type=int, default=400)
     p.add_argument("--quiet", action="store_true")
+    p.add_argument("--threads", type=int, default=None,
+                   help="NGSolve threads (set OPENBLAS_NUM_THREADS to the same in the environment for BLAS)")
     args = p.parse_args()
+    if args.threads:
+        import ngsolve
+
+        ngsolve.SetNumThreads(args.threads)
     log = cases._log(args.quiet)
     run = make_run(args.geometry, args.mesh)
     load0 = os.getloadavg()
@@ -151,7 +157,8 @@ def main() -> None:
            "wall_ratio": b["wall_s"] / a["wall_s"], "factorization_ratio": b["factorizations"] / a["factorizations"],
            "relative_speed_difference": diff, "v_tolerance": args.v_tolerance,
            "load_average_before": load0, "load_average_after": os.getloadavg(),
-           "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, **cases.environment()}
+           "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, **cases.environment(),
+           "threads": args.threads, "openblas_threads": os.environ.get("OPENBLAS_NUM_THREADS")}
     for r in (a, b):
         print(f"{r['route']:15s} {r['wall_s']:8.1f} s  {r['factorizations']:4d} factorizations  "
               f"V_c = {r['intruder_speed']:.6e}", flush=True)
