@@ -23,6 +23,7 @@ def follow_path(
     min_step: float,
     log: Callable[[str], None] = print,
     initial_step: float | None = None,
+    predictor: bool = False,
 ) -> NewtonRecord:
     """Solve at parameters from ``start`` to ``stop`` (inclusive), adaptively.
 
@@ -30,15 +31,24 @@ def follow_path(
     halved (down to ``min_step``), a success lets the next step grow by 1.5 (up to
     ``first_step``). The first step is ``initial_step`` if given (a path known to be stiff
     at its start), else ``first_step``. ``start`` must already be solvable from the initial state.
+
+    ``predictor``: each step after the first starts from the secant extrapolation of the last
+    two converged states, ``x_s + (trial - s)/(s - s_prev) (x_s - x_prev)``, instead of
+    ``x_s`` (off by default; measured in ``benchmarks/``).
     """
     total = NewtonRecord()
     saved = state.vec.CreateVector()
+    previous, s_prev = (state.vec.CreateVector(), None) if predictor else (None, None)
     direction = np.sign(stop - start) or 1.0
     s, step = start, abs(initial_step or first_step)
     total.merge(solve_at(s))
     while s != stop:
         trial = stop if abs(stop - s) <= step else s + direction * step
         saved.data = state.vec
+        if predictor and s_prev is not None:
+            factor = (trial - s) / (s - s_prev)
+            state.vec.data += factor * saved
+            state.vec.data -= factor * previous
         try:
             total.merge(solve_at(trial))
         except ConvergenceError as exc:
@@ -50,6 +60,8 @@ def follow_path(
                     f"continuation stalled at {s:.4g} (target {stop:.4g})", total.residual_history
                 ) from exc
             continue
+        if predictor:
+            previous.data, s_prev = saved, s
         s, step = trial, min(1.5 * step, abs(first_step))
     return total
 

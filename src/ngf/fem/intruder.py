@@ -46,6 +46,7 @@ class IntruderProblem:
     state: object = None
     record: NewtonRecord = field(default_factory=NewtonRecord)
     timings: dict = field(default_factory=dict)
+    force_predictor: bool = False  # walk_force: secant predictor between force steps (benchmarks/)
 
     def __post_init__(self):
         from ngsolve import CoefficientFunction, GridFunction, H1, NumberSpace, Parameter, VectorH1
@@ -549,7 +550,7 @@ class IntruderProblem:
 
 
 def _walk(problem: IntruderProblem, set_parameter, start: float, stop: float, step: float, min_step: float,
-          label, initial_step: float | None = None) -> NewtonRecord:
+          label, initial_step: float | None = None, predictor: bool = False) -> NewtonRecord:
     """Continue the converged state from ``start`` to ``stop`` in one parameter
     (:func:`follow_path`): ``set_parameter(s)`` puts the problem at ``s``, then Newton on the
     steady system. The work is added to ``problem.record`` (what results report)."""
@@ -559,7 +560,7 @@ def _walk(problem: IntruderProblem, set_parameter, start: float, stop: float, st
         set_parameter(s)
         return problem.newton(problem.form()).solve(label=label(s))
 
-    rec = follow_path(at, problem.state, start, stop, step, min_step, problem.log, initial_step)
+    rec = follow_path(at, problem.state, start, stop, step, min_step, problem.log, initial_step, predictor)
     problem.record.merge(rec)
     return rec
 
@@ -575,7 +576,7 @@ def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: floa
     D = problem.run.geometry.diameter
     current = problem.target_force.Get() / D if problem.force_control.Get() else 0.0
     return _walk(problem, problem.set_force, current, force_over_PaD, first_step, first_step / 64,
-                 lambda f: f"F/(P_a D)={f:.4g}", initial_step)
+                 lambda f: f"F/(P_a D)={f:.4g}", initial_step, problem.force_predictor)
 
 
 def walk_force_by_speed(problem: IntruderProblem, force_over_PaD: float, decades_per_step: float = 0.5,
