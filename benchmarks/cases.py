@@ -105,26 +105,29 @@ def _creep_problem(mesh: str, linear_solver: str, quiet: bool, run_overrides: di
     return run
 
 
-def creep(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False, _keep: list | None = None) -> list[dict]:
+def creep(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False, _keep: list | None = None,
+          predictor: bool = False) -> list[dict]:
     """Creep: L/d = 24, F = 0.75 F_c, wall speed 1e-5, cold (1D annular state, Stokes start,
     F = 0, force steps: ``IntruderProblem.cold_creep_solve``)."""
     from ngf.fem.intruder import IntruderProblem
 
     run = _creep_problem(mesh, linear_solver, quiet)
     t0 = time.perf_counter()
-    pb = IntruderProblem(run, speed_scale=run.wall_speed, log=_log(quiet))
+    pb = IntruderProblem(run, speed_scale=run.wall_speed, log=_log(quiet), force_predictor=predictor)
     pb.cold_creep_solve(run.force)
     wall = time.perf_counter() - t0
     floor = one_factorization(pb.form(), pb.state, pb.space.FreeDofs(), linear_solver)
     out = _record(pb.record, wall, pb.timings["mesh"], floor, pb.space.ndof, pb.mesh.ne)
     out.update(case="creep", mesh=mesh, force_ratio=CREEP_RATIO, critical_force_over_PaD=CRITICAL_FORCE[mesh],
-               creep_speed_over_wall_speed=pb.intruder_speed() / WALL_SPEED, **_intruder_outputs(pb))
+               creep_speed_over_wall_speed=pb.intruder_speed() / WALL_SPEED, predictor=predictor,
+               **_intruder_outputs(pb))
     if _keep is not None:
         _keep.append(pb)
     return [out]
 
 
-def creep_warm(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False) -> list[dict]:
+def creep_warm(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False,
+               predictor: bool = False) -> list[dict]:
     """The next force step, warm: from the converged `creep` state (0.75 F_c) to 0.85 F_c by
     ``walk_force``. The `creep` solve is the set-up and is reported as its own record first
     (so one process measures both; its peak memory is the shared one)."""
@@ -132,7 +135,7 @@ def creep_warm(mesh: str = "default", linear_solver: str = "umfpack", quiet: boo
     from ngf.fem.newton import NewtonRecord
 
     keep: list = []
-    records = creep(mesh, linear_solver, quiet, _keep=keep)
+    records = creep(mesh, linear_solver, quiet, _keep=keep, predictor=predictor)
     pb = keep[0]
     pb.record = NewtonRecord()  # count the warm step alone
     force = WARM_RATIO * CRITICAL_FORCE[mesh]
@@ -143,7 +146,8 @@ def creep_warm(mesh: str = "default", linear_solver: str = "umfpack", quiet: boo
     out = _record(pb.record, wall, 0.0, floor, pb.space.ndof, pb.mesh.ne)
     out.update(case="creep-warm", mesh=mesh, force_ratio=WARM_RATIO, from_force_ratio=CREEP_RATIO,
                critical_force_over_PaD=CRITICAL_FORCE[mesh],
-               creep_speed_over_wall_speed=pb.intruder_speed() / WALL_SPEED, **_intruder_outputs(pb))
+               creep_speed_over_wall_speed=pb.intruder_speed() / WALL_SPEED, predictor=predictor,
+               **_intruder_outputs(pb))
     return records + [out]
 
 
