@@ -21,6 +21,11 @@ from ..errors import ConvergenceError
 
 _DEBUG = bool(__import__("os").environ.get("NGF_DEBUG_NEWTON"))
 
+# Every factorization and assembly of every Newton solve in this process, failed solves
+# included (a NewtonRecord of a continuation path holds only the steps that converged).
+# Read by benchmarks/; reset it by assigning zeros.
+TOTALS = {"factorizations": 0, "assemblies": 0, "assembly": 0.0, "factorization": 0.0, "solve": 0.0}
+
 
 @dataclass
 class NewtonRecord:
@@ -123,6 +128,8 @@ class Newton:
             t0 = time.perf_counter()
             self.form.AssembleLinearization(x)
             rec.timings["assembly"] += time.perf_counter() - t0
+            TOTALS["assemblies"] += 1
+            TOTALS["assembly"] += time.perf_counter() - t0
             scale = self.row_scale(self.form.mat)[self.free]
             rho, merit = self.residual_norms(scale)
             if it == 0:
@@ -143,6 +150,9 @@ class Newton:
             rec.factorizations += 1
             rec.timings["factorization"] += t1 - t0
             rec.timings["solve"] += t2 - t1
+            TOTALS["factorizations"] += 1
+            TOTALS["factorization"] += t1 - t0
+            TOTALS["solve"] += t2 - t1
             x_old.data = x
             alpha, rho_new, rejected = 1.0, np.inf, 0
             while alpha >= s.min_step:
