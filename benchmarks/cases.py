@@ -47,15 +47,36 @@ def one_factorization(form, state, freedofs, linear_solver: str) -> float:
     return seconds
 
 
+def reset_totals() -> None:
+    """Zero the process-wide Newton counters (failed attempts included) before a timed solve."""
+    from ngf.fem.newton import TOTALS
+
+    for k in TOTALS:
+        TOTALS[k] = 0 if isinstance(TOTALS[k], int) else 0.0
+
+
+def _totals() -> dict:
+    from ngf.fem.newton import TOTALS
+
+    return {"factorizations_all": TOTALS["factorizations"], "assemblies_all": TOTALS["assemblies"],
+            "factorization_s_all": TOTALS["factorization"], "assembly_s_all": TOTALS["assembly"],
+            "solve_s_all": TOTALS["solve"]}
+
+
 def _record(rec, wall_s: float, mesh_s: float, floor_s: float, dofs: int, elements: int) -> dict:
+    """``factorizations`` etc. count every Newton step taken, failed continuation attempts
+    included (``*_all`` of ``ngf.fem.newton.TOTALS``); ``*_converged`` are the steps of the
+    converged path only (the solve's NewtonRecord, what result.json reports)."""
     solve_s = wall_s - mesh_s
+    t = _totals()
     return {
-        "dofs": dofs, "elements": elements, "newton_iterations": rec.iterations,
-        "factorizations": rec.factorizations, "linear_solves": rec.factorizations,
-        "assembly_s": rec.timings.get("assembly", 0.0), "factorization_s": rec.timings.get("factorization", 0.0),
-        "solve_s": rec.timings.get("solve", 0.0), "mesh_s": mesh_s, "wall_s": wall_s,
+        **t, "factorizations_converged": rec.factorizations, "newton_iterations_converged": rec.iterations,
+        "factorizations": t["factorizations_all"], "linear_solves": t["factorizations_all"],
+        "newton_iterations": t["factorizations_all"],
+        "assembly_s": t["assembly_s_all"], "factorization_s": t["factorization_s_all"], "solve_s": t["solve_s_all"],
+        "mesh_s": mesh_s, "wall_s": wall_s,
         "one_factorization_s": floor_s, "ratio_to_factorization": solve_s / floor_s,
-        "factorization_s_per_factorization": rec.timings.get("factorization", 0.0) / max(rec.factorizations, 1),
+        "factorization_s_per_factorization": t["factorization_s_all"] / max(t["factorizations_all"], 1),
     }
 
 
@@ -65,6 +86,7 @@ def annular(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool =
     from ngf.fem.annular import _residual_form, solve_annular_2d
 
     run = annular_run(wall_speed=WALL_SPEED, dim=2, mesh=mesh, solver={"linear_solver": linear_solver})
+    reset_totals()
     t0 = time.perf_counter()
     sol = solve_annular_2d(run, log=_log(quiet))
     wall = time.perf_counter() - t0
@@ -87,6 +109,7 @@ def drag(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = Fa
 
     run = intruder_run(L=L_OVER_D, speed=DRAG_SPEED, wall_speed=0.0, mesh=mesh,
                        solver={"linear_solver": linear_solver})
+    reset_totals()
     t0 = time.perf_counter()
     pb = _intruder_problem(run, _log(quiet))
     wall = time.perf_counter() - t0
@@ -112,6 +135,7 @@ def creep(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = F
     from ngf.fem.intruder import IntruderProblem
 
     run = _creep_problem(mesh, linear_solver, quiet)
+    reset_totals()
     t0 = time.perf_counter()
     pb = IntruderProblem(run, speed_scale=run.wall_speed, log=_log(quiet), force_predictor=predictor)
     pb.cold_creep_solve(run.force)
@@ -139,6 +163,7 @@ def creep_warm(mesh: str = "default", linear_solver: str = "umfpack", quiet: boo
     pb = keep[0]
     pb.record = NewtonRecord()  # count the warm step alone
     force = WARM_RATIO * CRITICAL_FORCE[mesh]
+    reset_totals()
     t0 = time.perf_counter()
     walk_force(pb, force)
     wall = time.perf_counter() - t0
@@ -160,6 +185,7 @@ def tiny(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = Fa
     run = annular_run(wall_speed=WALL_SPEED, dim=2, geometry={"inner_radius": 10.0, "outer_radius": 16.0},
                       mesh_settings={"wall_size": 0.8, "outer_size": 3.0},
                       solver={"linear_solver": linear_solver})
+    reset_totals()
     t0 = time.perf_counter()
     sol = solve_annular_2d(run, log=_log(quiet))
     wall = time.perf_counter() - t0
