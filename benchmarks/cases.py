@@ -70,6 +70,7 @@ def _record(rec, wall_s: float, mesh_s: float, floor_s: float, dofs: int, elemen
     solve_s = wall_s - mesh_s
     t = _totals()
     return {
+        "dofs": dofs, "elements": elements,
         **t, "factorizations_converged": rec.factorizations, "newton_iterations_converged": rec.iterations,
         "factorizations": t["factorizations_all"], "linear_solves": t["factorizations_all"],
         "newton_iterations": t["factorizations_all"],
