@@ -84,9 +84,14 @@ def _record(rec, wall_s: float, mesh_s: float, floor_s: float, dofs: int, elemen
 def annular(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False) -> list[dict]:
     """2D annular shear, no intruder, wall speed 1e-5, from the 1D solution."""
     from ngf.api import annular_run
-    from ngf.fem.annular import _residual_form, solve_annular_2d
 
     run = annular_run(wall_speed=WALL_SPEED, dim=2, mesh=mesh, solver={"linear_solver": linear_solver})
+    return _annular_case(run, "annular", mesh, linear_solver, quiet)
+
+
+def _annular_case(run, case: str, mesh: str, linear_solver: str, quiet: bool) -> list[dict]:
+    from ngf.fem.annular import _residual_form, solve_annular_2d
+
     reset_totals()
     t0 = time.perf_counter()
     sol = solve_annular_2d(run, log=_log(quiet))
@@ -94,7 +99,7 @@ def annular(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool =
     space = sol.state.space
     floor = one_factorization(_residual_form(space, sol.law), sol.state, space.FreeDofs(), linear_solver)
     out = _record(sol.record, wall, sol.timings["mesh"], floor, space.ndof, sol.mesh.ne)
-    out.update(case="annular", mesh=mesh, stress_ratio_wall=sol.wall_torque_stress_ratio())
+    out.update(case=case, mesh=mesh, stress_ratio_wall=sol.wall_torque_stress_ratio())
     return [out]
 
 
@@ -181,20 +186,11 @@ def tiny(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = Fa
     """A seconds-long 2D annular case (R_i = 10, R_o = 16, coarse mesh): the runner's contract
     in the tests, not a benchmark."""
     from ngf.api import annular_run
-    from ngf.fem.annular import _residual_form, solve_annular_2d
 
     run = annular_run(wall_speed=WALL_SPEED, dim=2, geometry={"inner_radius": 10.0, "outer_radius": 16.0},
                       mesh_settings={"wall_size": 0.8, "outer_size": 3.0},
                       solver={"linear_solver": linear_solver})
-    reset_totals()
-    t0 = time.perf_counter()
-    sol = solve_annular_2d(run, log=_log(quiet))
-    wall = time.perf_counter() - t0
-    space = sol.state.space
-    floor = one_factorization(_residual_form(space, sol.law), sol.state, space.FreeDofs(), linear_solver)
-    out = _record(sol.record, wall, sol.timings["mesh"], floor, space.ndof, sol.mesh.ne)
-    out.update(case="tiny", mesh="tiny")
-    return [out]
+    return _annular_case(run, "tiny", "tiny", linear_solver, quiet)
 
 
 CASES = {"annular": annular, "drag": drag, "creep": creep, "creep-warm": creep_warm, "tiny": tiny}
