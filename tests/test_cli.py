@@ -20,6 +20,7 @@ import ngf
 import ngf.axisym
 from ngf import cli
 from ngf.axisym import solve_axisymmetric
+from sigint import default_sigint
 
 
 def run(argv) -> int:
@@ -367,7 +368,7 @@ def test_interrupt_exits_130_and_leaves_no_files(tmp_path):
             "sys.exit(main(['annular', '--dim', '2', '--mesh', 'coarse', '--out', sys.argv[2]]))")
     env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONUNBUFFERED": "1"}
     proc = subprocess.Popen([sys.executable, "-c", code, str(src), str(out)], stderr=subprocess.PIPE,
-                            stdout=subprocess.PIPE, text=True, env=env)
+                            stdout=subprocess.PIPE, text=True, env=env, preexec_fn=default_sigint)
     seen = []
     deadline = time.monotonic() + 300
     for line in proc.stderr:  # progress lines: interrupt inside the Newton iteration

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import cloudpickle
 import pytest
+from sigint import default_sigint
 
 from ngf import cli
 from ngf.errors import InputError
@@ -274,7 +275,7 @@ def _interrupt(tmp_path, mode: str, sig):
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src"), "OMP_NUM_THREADS": "1"}
     proc = subprocess.Popen([sys.executable, str(script), str(spec), str(out), mode], env=env,
-                            start_new_session=True, stderr=subprocess.DEVNULL)
+                            start_new_session=True, stderr=subprocess.DEVNULL, preexec_fn=default_sigint)
     deadline = time.monotonic() + 120
     try:
         while time.monotonic() < deadline:
