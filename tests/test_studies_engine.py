@@ -36,3 +36,21 @@ def test_families_run_on_two_workers_and_resume(tmp_path):
     again = run_units(units, tmp_path, engine, log=lambda m: None)
     assert again["run_now"] == 0 and again["counts"]["done"] == 6
     assert len(open_existing(tmp_path).rows()) == 6
+
+
+def test_a_failed_family_is_recorded_and_named(tmp_path):
+    """A family that cannot converge (one Newton iteration allowed) is recorded as failed with
+    its reason, writes no point, and is named so the figures are drawn without it."""
+    from ngf.studies.creep_figures import _failed_families
+
+    run = intruder_run(L=8.0, force=1.5, wall_speed=1e-5, mesh_settings=SMALL_MESH, solver={"max_iterations": 1},
+                       **SMALL)
+    unit = creep_unit("creep-bad", run, [2.0], [], critical_force=None)
+    summary = run_units([unit], tmp_path, {"serial": True, "progress": False, "echo": False},
+                        log=lambda m: None, allow_failed=True)
+    assert summary["counts"]["failed"] == 2 and summary["counts"]["done"] == 0
+    failed = _failed_families(summary, {"bad": unit})
+    assert list(failed) == ["bad"] and "stopped" in failed["bad"]
+    assert not list((tmp_path / "cases").rglob("result.json"))
+    with pytest.raises(Exception, match="points failed"):
+        run_units([unit], tmp_path / "again", {"serial": True, "progress": False, "echo": False}, log=lambda m: None)

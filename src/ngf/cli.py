@@ -206,7 +206,7 @@ def _cmd_reproduce(args) -> int:
     from .studies.reproduce import reproduce
 
     out = Path(args.out or "out/reproduce")
-    engine = {"progress": not args.quiet}
+    engine = {"progress": not args.quiet, "retry_failed": args.retry_failed}
     if args.workers is not None and args.workers < 1:
         raise InputError("--workers", args.workers, "an integer >= 1")
     if args.serial or args.workers is not None or args.scheduler:
@@ -348,6 +348,7 @@ def build_parser() -> argparse.ArgumentParser:
     where.add_argument("--serial", action="store_true", help="run the studies in this process (quick mode's default)")
     where.add_argument("--workers", type=int, default=None, help="LocalCluster workers (full mode: one per core)")
     where.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of a running dask.distributed scheduler")
+    r.add_argument("--retry-failed", action="store_true", help="rerun studies whose points are recorded as failed")
     cfg = sub.add_parser("config", help="the run configuration: print its schema, or check a TOML file")
     cfg.add_argument("action", choices=("schema", "check"), help="schema: JSON schema with units and ranges; check: validate FILE")
     cfg.add_argument("file", nargs="?", default=None, help="TOML file with the tables of result.json's config")

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import plots
+from ..errors import ConvergenceError
 from ..results import write_curves_csv
 from .creep import PAPER_CREEP_SLOPE, point_dir, summarize
 
@@ -47,13 +48,29 @@ def figure_creep(out: Path, full: bool, drag_cases: dict, log, engine: dict | No
 
     critical_forces = {k: v["critical_force_over_PaD"] for k, v in drag_cases.items()}
     families = {name: family(name, spec, critical_forces) for name, spec in plan(full).items()}
-    run_units([u for u in families.values() if not (out / "cases" / u.name / "summary.json").exists()],
-              out, engine, log)
-    results = {name: summarize(out / "cases" / u.name, u.run.force, u.run.wall_speed, u.options["forces"],
-                               u.options["wall_speeds"]) for name, u in families.items()}
+    summary = run_units([u for u in families.values() if not (out / "cases" / u.name / "summary.json").exists()],
+                        out, engine, log, allow_failed=True)
+    failed = _failed_families(summary, families)
     reference = "L24-default-W1e-05" if full else "L24-coarse-W1e-05"
+    if reference in failed:
+        raise ConvergenceError(f"the reference creep family {reference} failed: {failed[reference]}", [])
+    results = {name: summarize(out / "cases" / u.name, u.run.force, u.run.wall_speed, u.options["forces"],
+                               u.options["wall_speeds"]) for name, u in families.items() if name not in failed}
     drag = drag_cases.get("L24-" + reference.split("-")[1]) or next(iter(drag_cases.values()))
-    return {"families": results, "reference": reference, **_figures(out, results, reference, drag)}
+    return {"families": results, "failed_families": failed, "reference": reference,
+            **_figures(out, results, reference, drag)}
+
+
+def _failed_families(summary, families: dict) -> dict:
+    """``{family: reason}`` of the families with a failed point (drawn without them)."""
+    if not summary:
+        return {}
+    by_unit = {u.name: name for name, u in families.items()}
+    failed = {}
+    for f in summary["failed"]:
+        unit = f["label"].split("point=", 1)[-1].split("/", 1)[0]
+        failed.setdefault(by_unit.get(unit, unit), f["reason"])
+    return failed
 
 
 def family(name: str, spec: tuple, critical_forces: dict):

@@ -60,9 +60,10 @@ def creep_unit(name: str, run: IntruderRun, forces, wall_speeds, critical_force:
                 {"forces": list(forces), "wall_speeds": list(wall_speeds), "critical_force": critical_force})
 
 
-def run_units(units: list[Unit], out: Path, engine: dict | None = None, log=print) -> dict | None:
+def run_units(units: list[Unit], out: Path, engine: dict | None = None, log=print, allow_failed: bool = False):
     """Run the units on the engine (``engine``: ``serial``, ``n_workers``, ``scheduler``,
-    ``progress``) and return the sweep summary; a failed point raises ConvergenceError."""
+    ``progress``, ``retry_failed``) and return the sweep summary. A failed point raises
+    ConvergenceError unless ``allow_failed`` (the summary's ``failed`` then lists them)."""
     if not units:
         return None
     engine = {"serial": True, **(engine or {})}
@@ -71,7 +72,7 @@ def run_units(units: list[Unit], out: Path, engine: dict | None = None, log=prin
     log(f"reproduce: {len(units)} studies ({sum(len(u.points) for u in units)} points) on the sweep engine "
         f"({'this process' if engine['serial'] else engine.get('scheduler') or 'LocalCluster'})")
     summary = run_sweep(spec, out, task=unit_task, **engine)
-    if summary["failed"]:
+    if summary["failed"] and not allow_failed:
         reasons = "; ".join(f"{f['label']}: {f['reason']}" for f in summary["failed"][:3])
         raise ConvergenceError(f"{len(summary['failed'])} points failed ({reasons})", [])
     return summary

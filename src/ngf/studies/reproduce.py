@@ -135,6 +135,8 @@ def _creep_report(summary: dict) -> list[str]:
         f"Omega R_i <= {creep['rate_independent_up_to']:g} | Omega R_i <~ 1e-3 |",
         "",
         *_settings(creep),
+        *[f"**Family {k} failed** (not in the figures): {v}" for k, v in creep.get("failed_families", {}).items()],
+        "",
         "Speeds in the figures are magnitudes; the creep is against the wall's motion.",
         "Data: figN.csv beside each figN.png; every point's result.json under cases/, the catalog in catalog.sqlite.",
         "",
