@@ -63,13 +63,14 @@ def figure_creep(out: Path, full: bool, drag_cases: dict, log, engine: dict | No
 
 def _failed_families(summary, families: dict) -> dict:
     """``{family: reason}`` of the families with a failed point (drawn without them)."""
+    from .engine import point_hash
+
     if not summary:
         return {}
-    by_unit = {u.name: name for name, u in families.items()}
+    family_of = {point_hash(u, r): name for name, u in families.items() for r in u.points.values()}
     failed = {}
     for f in summary["failed"]:
-        unit = f["label"].split("point=", 1)[-1].split("/", 1)[0]
-        failed.setdefault(by_unit.get(unit, unit), f["reason"])
+        failed.setdefault(family_of[f["case_hash"]], f["reason"])
     return failed
 
 

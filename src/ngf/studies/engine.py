@@ -27,7 +27,7 @@ from ..results import atomic_write_text
 from ..sweep.catalog import now
 from ..sweep.ladder import finished_record
 from ..sweep.runner import run_sweep
-from ..sweep.spec import Case, Ladder, SweepSpec, case_hash
+from ..sweep.spec import Case, Ladder, SweepSpec, case_hash, ladder_id
 from . import creep, drag
 
 
@@ -89,8 +89,7 @@ def _ladder(unit: Unit, echo: bool) -> Ladder:
     cases = [Case(point_hash(unit, r), "intruder", r, {"point": d}) for d, r in unit.points.items()]
     context = {"name": unit.name, "study": unit.study, "run": unit.run.model_dump(mode="json"),
                "options": unit.options, "points": {d: c.hash for d, c in zip(unit.points, cases)}, "echo": echo}
-    ladder_id = hashlib.sha256("".join(c.hash for c in cases).encode()).hexdigest()[:12]
-    return Ladder(ladder_id, unit.name, cases, context)
+    return Ladder(ladder_id(cases), unit.name, cases, context)
 
 
 def unit_task(payload: dict, out: str, report=None) -> list[dict]:

@@ -96,6 +96,11 @@ def case_hash(kind: str, run: BaseModel) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
+def ladder_id(cases) -> str:
+    """Key of a ladder: hash of its cases' keys, in order."""
+    return hashlib.sha256("".join(c.hash for c in cases).encode()).hexdigest()[:12]
+
+
 def load_spec(path: str | Path) -> SweepSpec:
     """Read and validate a sweep TOML file (any error is one InputError naming the field)."""
     spec = parse_spec(read_toml(path))
@@ -145,7 +150,7 @@ def parse_spec(data: dict) -> SweepSpec:
             ld = ladders[fixed] = Ladder(id="", label=label)
         ld.cases.append(Case(h, header.kind, run, params))
     for ld in ladders.values():
-        ld.id = hashlib.sha256("".join(c.hash for c in ld.cases).encode()).hexdigest()[:12]
+        ld.id = ladder_id(ld.cases)
     return SweepSpec(header, list(ladders.values()))
 
 
