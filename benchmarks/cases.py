@@ -25,6 +25,12 @@ WARM_RATIO = 0.85  # F/F_c of `creep-warm`: the next step of the quick-mode forc
 WALL_SPEED = 1e-5  # Omega R_i sqrt(rho_s/P_a) of `annular`, `creep`, `creep-warm`
 DRAG_SPEED = 1e-7  # V sqrt(rho_s/P_a) of `drag`
 L_OVER_D = 24.0
+REUSE_PATTERN = True  # SolverSettings.reuse_pattern of every case (run.py --no-reuse-pattern)
+
+
+def solver(linear_solver: str) -> dict:
+    """The ``[solver]`` section of every case's run."""
+    return {"linear_solver": linear_solver, "reuse_pattern": REUSE_PATTERN}
 
 
 def _log(quiet: bool):
@@ -60,7 +66,7 @@ def _totals() -> dict:
 
     return {"factorizations_all": TOTALS["factorizations"], "assemblies_all": TOTALS["assemblies"],
             "factorization_s_all": TOTALS["factorization"], "assembly_s_all": TOTALS["assembly"],
-            "solve_s_all": TOTALS["solve"]}
+            "solve_s_all": TOTALS["solve"], "pattern_reuses_all": TOTALS["pattern_reuses"]}
 
 
 def _record(rec, wall_s: float, mesh_s: float, floor_s: float, dofs: int, elements: int) -> dict:
@@ -85,7 +91,7 @@ def annular(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool =
     """2D annular shear, no intruder, wall speed 1e-5, from the 1D solution."""
     from ngf.api import annular_run
 
-    run = annular_run(wall_speed=WALL_SPEED, dim=2, mesh=mesh, solver={"linear_solver": linear_solver})
+    run = annular_run(wall_speed=WALL_SPEED, dim=2, mesh=mesh, solver=solver(linear_solver))
     return _annular_case(run, "annular", mesh, linear_solver, quiet)
 
 
@@ -114,7 +120,7 @@ def drag(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = Fa
     from ngf.api import _intruder_problem, intruder_run
 
     run = intruder_run(L=L_OVER_D, speed=DRAG_SPEED, wall_speed=0.0, mesh=mesh,
-                       solver={"linear_solver": linear_solver})
+                       solver=solver(linear_solver))
     reset_totals()
     t0 = time.perf_counter()
     pb = _intruder_problem(run, _log(quiet))
@@ -130,7 +136,7 @@ def _creep_problem(mesh: str, linear_solver: str, quiet: bool, run_overrides: di
 
     force = CREEP_RATIO * CRITICAL_FORCE[mesh]
     run = intruder_run(L=L_OVER_D, force=force, wall_speed=WALL_SPEED, mesh=mesh,
-                       solver={"linear_solver": linear_solver}, **(run_overrides or {}))
+                       solver=solver(linear_solver), **(run_overrides or {}))
     return run
 
 
@@ -189,7 +195,7 @@ def tiny(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = Fa
 
     run = annular_run(wall_speed=WALL_SPEED, dim=2, geometry={"inner_radius": 10.0, "outer_radius": 16.0},
                       mesh_settings={"wall_size": 0.8, "outer_size": 3.0},
-                      solver={"linear_solver": linear_solver})
+                      solver=solver(linear_solver))
     return _annular_case(run, "tiny", "tiny", linear_solver, quiet)
 
 

@@ -2,7 +2,8 @@
 
     PYTHONPATH=src python benchmarks/run.py [CASE ...] [--mesh coarse|default|fine]
                                             [--linear-solver umfpack|pardiso|sparsecholesky]
-                                            [--threads N] [--predictor] [--quiet] [--json-out FILE]
+                                            [--threads N] [--predictor] [--no-reuse-pattern] [--quiet]
+                                            [--json-out FILE]
 
 Cases (``benchmarks/cases.py``): ``annular`` (2D, wall speed 1e-5), ``drag`` (L/d = 24,
 V sqrt(rho_s/P_a) = 1e-7, Omega = 0, from cold), ``creep`` (L/d = 24, F = 0.75 F_c, wall
@@ -56,6 +57,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no Newton progress lines (stderr)")
     p.add_argument("--predictor", action="store_true",
                    help="creep cases: secant predictor between force steps (IntruderProblem.force_predictor)")
+    p.add_argument("--no-reuse-pattern", action="store_true",
+                   help="a new factorization every Newton step (SolverSettings.reuse_pattern = false)")
     p.add_argument("--json-out", default=None, help="append every case's JSON line to this file")
     p.add_argument("--worker", default=None, help=argparse.SUPPRESS)  # run one case in this process
     return p
@@ -102,10 +105,12 @@ def worker(args) -> int:
     load0 = os.getloadavg()[0]
     t0 = time.perf_counter()
     extra = {"predictor": True} if args.predictor else {}
+    cases.REUSE_PATTERN = not args.no_reuse_pattern
     records = cases.CASES[args.worker](mesh=args.mesh, linear_solver=args.linear_solver, quiet=args.quiet, **extra)
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
     env = {**cases.environment(), "threads": args.threads, "process_s": time.perf_counter() - t0,
-           "date": datetime.now(timezone.utc).isoformat(timespec="seconds"), "linear_solver": args.linear_solver}
+           "date": datetime.now(timezone.utc).isoformat(timespec="seconds"), "linear_solver": args.linear_solver,
+           "reuse_pattern": cases.REUSE_PATTERN}
     load1 = os.getloadavg()[0]
     for rec in records:
         rec.update(peak_mb=peak_mb, load_average=[load0, load1], **env)
@@ -127,7 +132,8 @@ def main(argv=None) -> int:
     for name in plan(args.cases):
         cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", name, "--mesh", args.mesh,
                "--linear-solver", args.linear_solver] + (["--threads", str(args.threads)] if args.threads else []) \
-            + (["--quiet"] if args.quiet else []) + (["--predictor"] if args.predictor else [])
+            + (["--quiet"] if args.quiet else []) + (["--predictor"] if args.predictor else []) \
+            + (["--no-reuse-pattern"] if args.no_reuse_pattern else [])
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True, env=env)
         for line in proc.stdout:
             sys.stdout.write(line)

@@ -57,3 +57,25 @@ def test_step_is_cut_back_until_admissible():
     rec = newton.solve()
     assert rec.converged and min(rec.step_lengths) < 1
     assert gf.vec.FV().NumPy().max() == pytest.approx(0.12, abs=0.01)
+
+
+def test_reused_factorization_gives_the_same_iterates():
+    """``reuse_pattern`` (``inverse.Update()`` on the same matrix) must change nothing but cost:
+    the same residual history, and it is really used (one slot, the same inverse object)."""
+    from ngf.fem import newton as nw
+
+    histories = []
+    for reuse in (False, True):
+        solver, gf = problem(SolverSettings(progress=False, reuse_pattern=reuse))
+        before = nw.TOTALS["pattern_reuses"]
+        rec = solver.solve()
+        assert nw.TOTALS["pattern_reuses"] - before == (rec.factorizations - 1 if reuse else 0)
+        histories.append((rec.residual_history, gf.vec.FV().NumPy().copy()))
+        kept = nw._Factorization.slot
+        assert (kept is not None) == reuse
+        if reuse:
+            assert kept[0] is solver.form.mat  # the matrix the Jacobians were assembled into
+    (h0, x0), (h1, x1) = histories
+    assert len(h0) == len(h1) >= 3
+    np.testing.assert_allclose(h1, h0, rtol=1e-8, atol=1e-14)
+    np.testing.assert_allclose(x1, x0, rtol=1e-12, atol=1e-14)

@@ -117,6 +117,9 @@ class SolverSettings(BaseModel):
         "umfpack", description="sparse direct solver for the Newton Jacobian"
     )
     min_step: float = Field(1.0 / 64, gt=0, le=1, description="smallest line-search step, in (0, 1]")
+    reuse_pattern: bool = Field(
+        True, description="re-use the symbolic factorization of the last Jacobian with the same sparsity pattern"
+    )
     progress: bool = Field(True, description="print one line per Newton iteration")
 
 

@@ -24,7 +24,35 @@ _DEBUG = bool(__import__("os").environ.get("NGF_DEBUG_NEWTON"))
 # Every factorization and assembly of every Newton solve in this process, failed solves
 # included (a NewtonRecord of a continuation path holds only the steps that converged).
 # Read by benchmarks/; reset it by assigning zeros.
-TOTALS = {"factorizations": 0, "assemblies": 0, "assembly": 0.0, "factorization": 0.0, "solve": 0.0}
+TOTALS = {"factorizations": 0, "pattern_reuses": 0, "assemblies": 0, "assembly": 0.0, "factorization": 0.0,
+          "solve": 0.0}
+
+
+class _Factorization:
+    """The last sparse direct factorization, re-used for the next matrix of the same pattern.
+
+    Successive Newton Jacobians of one form are the same NGSolve matrix object with new
+    values (``AssembleLinearization`` fills it in place), so ``inverse.Update()`` can redo the
+    numeric factorization on the stored symbolic analysis (ordering, elimination tree):
+    ``benchmarks/linear_solvers.py`` measured it 20 % cheaper than a new ``Inverse`` with the
+    same result. One slot only: a factorization holds hundreds of MB, and it is dropped before
+    a different matrix is factorized.
+    """
+
+    slot: tuple | None = None  # (matrix, free-DOF mask, solver, inverse)
+
+    @classmethod
+    def of(cls, matrix, freedofs, free: np.ndarray, solver: str, reuse: bool):
+        last = cls.slot
+        if reuse and last is not None and last[0] is matrix and last[2] == solver and np.array_equal(last[1], free):
+            last[3].Update()
+            TOTALS["pattern_reuses"] += 1
+            return last[3]
+        cls.slot = None  # free the old factorization first: never two alive at once
+        inverse = matrix.Inverse(freedofs, inverse=solver)
+        if reuse:
+            cls.slot = (matrix, free.copy(), solver, inverse)
+        return inverse
 
 
 @dataclass
@@ -143,7 +171,7 @@ class Newton:
             if it == cap:
                 break
             t0 = time.perf_counter()
-            inv = self.form.mat.Inverse(self.freedofs, inverse=s.linear_solver)
+            inv = _Factorization.of(self.form.mat, self.freedofs, self.free, s.linear_solver, s.reuse_pattern)
             t1 = time.perf_counter()
             dx.data = inv * res
             t2 = time.perf_counter()
