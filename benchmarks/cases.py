@@ -44,10 +44,12 @@ def one_factorization(form, state, freedofs, linear_solver: str) -> float:
     not timed): the floor of a direct steady solve."""
     from ngsolve import TaskManager
 
+    from ngf.fem.newton import linear_solver as resolve
+
     with TaskManager():
         form.AssembleLinearization(state.vec)
         t0 = time.perf_counter()
-        inv = form.mat.Inverse(freedofs, inverse=linear_solver)
+        inv = form.mat.Inverse(freedofs, inverse=resolve(linear_solver))
         seconds = time.perf_counter() - t0
     del inv
     return seconds
@@ -87,7 +89,7 @@ def _record(rec, wall_s: float, mesh_s: float, floor_s: float, dofs: int, elemen
     }
 
 
-def annular(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False) -> list[dict]:
+def annular(mesh: str = "default", linear_solver: str = "auto", quiet: bool = False) -> list[dict]:
     """2D annular shear, no intruder, wall speed 1e-5, from the 1D solution."""
     from ngf.api import annular_run
 
@@ -114,7 +116,7 @@ def _intruder_outputs(pb) -> dict:
             "L_over_d": pb.run.geometry.distance, "wall_speed": pb.run.wall_speed}
 
 
-def drag(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False) -> list[dict]:
+def drag(mesh: str = "default", linear_solver: str = "auto", quiet: bool = False) -> list[dict]:
     """Drag, wall at rest: V sqrt(rho_s/P_a) = 1e-7, L/d = 24, from cold (the designed path:
     solve at 1e-2, walk the speed down)."""
     from ngf.api import _intruder_problem, intruder_run
@@ -140,7 +142,7 @@ def _creep_problem(mesh: str, linear_solver: str, quiet: bool, run_overrides: di
     return run
 
 
-def creep(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False, _keep: list | None = None,
+def creep(mesh: str = "default", linear_solver: str = "auto", quiet: bool = False, _keep: list | None = None,
           predictor: bool = False) -> list[dict]:
     """Creep: L/d = 24, F = 0.75 F_c, wall speed 1e-5, cold (1D annular state, Stokes start,
     F = 0, force steps: ``IntruderProblem.cold_creep_solve``)."""
@@ -162,7 +164,7 @@ def creep(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = F
     return [out]
 
 
-def creep_warm(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False,
+def creep_warm(mesh: str = "default", linear_solver: str = "auto", quiet: bool = False,
                predictor: bool = False) -> list[dict]:
     """The next force step, warm: from the converged `creep` state (0.75 F_c) to 0.85 F_c by
     ``walk_force``. The `creep` solve is the set-up and is reported as its own record first
@@ -188,7 +190,7 @@ def creep_warm(mesh: str = "default", linear_solver: str = "umfpack", quiet: boo
     return records + [out]
 
 
-def tiny(mesh: str = "default", linear_solver: str = "umfpack", quiet: bool = False) -> list[dict]:
+def tiny(mesh: str = "default", linear_solver: str = "auto", quiet: bool = False) -> list[dict]:
     """A seconds-long 2D annular case (R_i = 10, R_o = 16, coarse mesh): the runner's contract
     in the tests, not a benchmark."""
     from ngf.api import annular_run

@@ -1,7 +1,7 @@
 """Benchmark runner: solve named cases, print their costs, end each case with one JSON line.
 
     PYTHONPATH=src python benchmarks/run.py [CASE ...] [--mesh coarse|default|fine]
-                                            [--linear-solver umfpack|pardiso|sparsecholesky]
+                                            [--linear-solver auto|pardiso|umfpack|sparsecholesky]
                                             [--threads N] [--predictor] [--no-reuse-pattern] [--quiet]
                                             [--json-out FILE]
 
@@ -52,7 +52,8 @@ def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("cases", nargs="*", metavar="CASE", help=f"any of {', '.join(cases.PUBLIC)} (default: all)")
     p.add_argument("--mesh", default="default", choices=["coarse", "default", "fine"], help="mesh preset")
-    p.add_argument("--linear-solver", default="umfpack", choices=["umfpack", "pardiso", "sparsecholesky"])
+    p.add_argument("--linear-solver", default="auto", choices=["auto", "pardiso", "umfpack", "sparsecholesky"],
+                   help="auto: pardiso if MKL is installed, else umfpack")
     p.add_argument("--threads", type=int, default=None, help="NGSolve task-manager and BLAS threads (default: all cores)")
     p.add_argument("--quiet", action="store_true", help="no Newton progress lines (stderr)")
     p.add_argument("--predictor", action="store_true",

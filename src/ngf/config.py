@@ -113,8 +113,9 @@ class SolverSettings(BaseModel):
     model_config = _STRICT
     tolerance: float = Field(1e-9, gt=0, lt=1e-2, description="scaled residual tolerance, in (0, 0.01)")
     max_iterations: int = Field(30, ge=1, le=500, description="Newton iterations per solve, 1..500")
-    linear_solver: Literal["umfpack", "pardiso", "sparsecholesky"] = Field(
-        "umfpack", description="sparse direct solver for the Newton Jacobian"
+    linear_solver: Literal["auto", "pardiso", "umfpack", "sparsecholesky"] = Field(
+        "auto", description="sparse direct solver for the Newton Jacobian: auto = pardiso (MKL) when the mkl "
+        "package is installed, else umfpack; sparsecholesky assumes a symmetric matrix (wrong for ours)"
     )
     min_step: float = Field(1.0 / 64, gt=0, le=1, description="smallest line-search step, in (0, 1]")
     reuse_pattern: bool = Field(

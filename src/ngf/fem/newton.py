@@ -28,14 +28,47 @@ TOTALS = {"factorizations": 0, "pattern_reuses": 0, "assemblies": 0, "assembly":
           "solve": 0.0}
 
 
+def linear_solver(name: str) -> str:
+    """The sparse direct solver ``name`` stands for: ``auto`` is PARDISO if MKL is there, else UMFPACK.
+
+    PARDISO's numeric refactorization (``Update()`` on a stored analysis) is about twice as
+    fast as UMFPACK's on our Jacobians (``docs/benchmarks.md``); its first factorization is
+    slower (it orders with METIS), so it wins from the second Newton step on.
+    """
+    from ..errors import InputError
+
+    if name == "auto":
+        return "pardiso" if _pardiso_available() else "umfpack"
+    if name == "pardiso" and not _pardiso_available():
+        raise InputError("solver.linear_solver", name, "auto or umfpack: pardiso needs MKL (pip install mkl)")
+    return name
+
+
+def _pardiso_available() -> bool:
+    """Whether NGSolve can factorize with MKL PARDISO here (probed once on a 1x1 matrix)."""
+    global _PARDISO
+    if _PARDISO is None:
+        from ngsolve.la import SparseMatrixd
+
+        try:
+            SparseMatrixd.CreateFromCOO([0], [0], [1.0], 1, 1).Inverse(inverse="pardiso")
+            _PARDISO = True
+        except Exception:  # NGSolve raises RuntimeError("MKL Pardiso is not available ...")
+            _PARDISO = False
+    return _PARDISO
+
+
+_PARDISO: bool | None = None
+
+
 class _Factorization:
     """The last sparse direct factorization, re-used for the next matrix of the same pattern.
 
     Successive Newton Jacobians of one form are the same NGSolve matrix object with new
     values (``AssembleLinearization`` fills it in place), so ``inverse.Update()`` can redo the
-    numeric factorization on the stored symbolic analysis (ordering, elimination tree):
-    ``benchmarks/linear_solvers.py`` measured it 20 % cheaper than a new ``Inverse`` with the
-    same result. One slot only: a factorization holds hundreds of MB, and it is dropped before
+    numeric factorization on the stored symbolic analysis (ordering, elimination tree).
+    ``benchmarks/linear_solvers.py`` measured it 20 % cheaper than a new ``Inverse`` for
+    UMFPACK and 5x cheaper for PARDISO, with the same result. One slot only: a factorization holds hundreds of MB, and it is dropped before
     a different matrix is factorized.
     """
 
@@ -65,6 +98,7 @@ class NewtonRecord:
     residual_history: list[float] = field(default_factory=list)
     step_lengths: list[float] = field(default_factory=list)
     factorizations: int = 0
+    linear_solver: str | None = None  # the sparse direct solver used (``auto`` resolved)
     timings: dict[str, float] = field(
         default_factory=lambda: {"assembly": 0.0, "factorization": 0.0, "solve": 0.0}
     )
@@ -78,6 +112,7 @@ class NewtonRecord:
         for k, v in other.timings.items():
             self.timings[k] = self.timings.get(k, 0.0) + v
         self.converged = other.converged
+        self.linear_solver = other.linear_solver or self.linear_solver
         if other.final_residual is not None:
             self.final_residual = other.final_residual
 
@@ -90,6 +125,7 @@ class NewtonRecord:
             "tolerance": settings.tolerance,
             "final_residual": self.final_residual,
             "max_iterations_per_solve": settings.max_iterations,
+            "linear_solver": self.linear_solver or linear_solver(settings.linear_solver),
         }
 
 
@@ -144,7 +180,7 @@ class Newton:
         With ``require_convergence=False`` at most ``max_iterations`` steps are taken and the
         record is returned either way (used by pseudo-transient continuation).
         """
-        s, rec = self.settings, NewtonRecord()
+        s, rec = self.settings, NewtonRecord(linear_solver=linear_solver(self.settings.linear_solver))
         cap = s.max_iterations if max_iterations is None else max_iterations
         x, res = self.x.vec, self._res
         dx = x.CreateVector()
@@ -171,7 +207,7 @@ class Newton:
             if it == cap:
                 break
             t0 = time.perf_counter()
-            inv = _Factorization.of(self.form.mat, self.freedofs, self.free, s.linear_solver, s.reuse_pattern)
+            inv = _Factorization.of(self.form.mat, self.freedofs, self.free, rec.linear_solver, s.reuse_pattern)
             t1 = time.perf_counter()
             dx.data = inv * res
             t2 = time.perf_counter()
