@@ -79,3 +79,30 @@ def test_reused_factorization_gives_the_same_iterates():
     assert len(h0) == len(h1) >= 3
     np.testing.assert_allclose(h1, h0, rtol=1e-8, atol=1e-14)
     np.testing.assert_allclose(x1, x0, rtol=1e-12, atol=1e-14)
+
+
+def test_pardiso_and_umfpack_give_the_same_iterates():
+    """``auto`` is PARDISO where MKL is installed (a dependency on x86-64); it must agree with
+    UMFPACK iterate by iterate, and the solver used is recorded with the convergence info."""
+    from ngf.fem.newton import _pardiso_available, linear_solver
+
+    assert linear_solver("umfpack") == "umfpack"
+    assert linear_solver("auto") == ("pardiso" if _pardiso_available() else "umfpack")
+    runs = {}
+    for name in ("umfpack", "auto"):
+        solver, gf = problem(SolverSettings(progress=False, linear_solver=name))
+        rec = solver.solve()
+        assert rec.convergence(solver.settings)["linear_solver"] == linear_solver(name)
+        runs[name] = (rec.residual_history, gf.vec.FV().NumPy().copy())
+    np.testing.assert_allclose(runs["auto"][0], runs["umfpack"][0], rtol=1e-6, atol=1e-13)
+    np.testing.assert_allclose(runs["auto"][1], runs["umfpack"][1], rtol=1e-10, atol=1e-14)
+
+
+def test_pardiso_without_mkl_is_an_input_error(monkeypatch):
+    from ngf.errors import InputError
+    from ngf.fem import newton as nw
+
+    monkeypatch.setattr(nw, "_PARDISO", False)
+    assert nw.linear_solver("auto") == "umfpack"
+    with pytest.raises(InputError, match="solver.linear_solver.*pip install mkl"):
+        nw.linear_solver("pardiso")
