@@ -8,7 +8,7 @@ import pytest
 
 from ngf.api import intruder_run
 from ngf.studies.creep import summarize
-from ngf.studies.engine import creep_unit, run_units
+from ngf.studies.engine import creep_unit, finished, run_units
 from ngf.sweep.catalog import open_existing
 
 SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}
@@ -36,6 +36,12 @@ def test_families_run_on_two_workers_and_resume(tmp_path):
     again = run_units(units, tmp_path, engine, log=lambda m: None)
     assert again["run_now"] == 0 and again["counts"]["done"] == 6
     assert len(open_existing(tmp_path).rows()) == 6
+    # a finished directory is reused only by the configuration that wrote it
+    assert all(finished(tmp_path, u) for u in units)
+    changed = creep_unit(units[0].name, units[0].run.model_copy(update={"mesh": units[0].run.mesh.model_copy(
+        update={"intruder_size": 0.25})}), [2.0], [1e-6], critical_force=None)
+    assert not finished(tmp_path, changed)
+    assert not finished(tmp_path, creep_unit(units[0].name, units[0].run, [2.0, 2.2], [1e-6], critical_force=None))
 
 
 def test_a_failed_family_is_recorded_and_named(tmp_path):

@@ -44,12 +44,11 @@ def figure_creep(out: Path, full: bool, drag_cases: dict, log, engine: dict | No
     ``drag_cases`` maps ``"L<L>-<mesh>"`` to the Fig. 2 summaries (curve and ``F_c``); the
     families run on the sweep engine (:func:`ngf.studies.engine.run_units`, ``engine``).
     """
-    from .engine import run_units
+    from .engine import finished, run_units
 
     critical_forces = {k: v["critical_force_over_PaD"] for k, v in drag_cases.items()}
     families = {name: family(name, spec, critical_forces) for name, spec in plan(full).items()}
-    summary = run_units([u for u in families.values() if not (out / "cases" / u.name / "summary.json").exists()],
-                        out, engine, log, allow_failed=True)
+    summary = run_units([u for u in families.values() if not finished(out, u)], out, engine, log, allow_failed=True)
     failed = _failed_families(summary, families)
     reference = "L24-default-W1e-05" if full else "L24-coarse-W1e-05"
     if reference in failed:

@@ -78,6 +78,21 @@ def run_units(units: list[Unit], out: Path, engine: dict | None = None, log=prin
     return summary
 
 
+def finished(out: Path, unit: Unit) -> bool:
+    """Whether ``DIR/cases/<name>`` holds this very unit's finished study.
+
+    Directories are named by geometry and mesh preset, not by configuration: a directory left
+    by another configuration (a changed preset, force list or ngf default) must not be
+    reused. ``unit.json``, written when the study has finished, records its points' hashes.
+    """
+    where = out / "cases" / unit.name
+    try:
+        stored = json.loads((where / "unit.json").read_text())["points"]
+    except (OSError, ValueError, KeyError):
+        return False
+    return (where / "summary.json").exists() and stored == {d: point_hash(unit, r) for d, r in unit.points.items()}
+
+
 def point_hash(unit: Unit, run: IntruderRun) -> str:
     """A point's key: its configuration's hash and its study (the same configuration reached
     along two continuation paths, e.g. a family's base and another's wall-speed ladder, is
@@ -123,6 +138,7 @@ def unit_task(payload: dict, out: str, report=None) -> list[dict]:
 
         try:
             _study(ctx, cases_dir, log, on_saved)
+            atomic_write_text(cases_dir / ctx["name"] / "unit.json", json.dumps({"points": points}, indent=1))
         except ConvergenceError as exc:  # deterministic: recorded, not retried
             log(f"{ctx['name']}: {exc}")
             done = {r["case_hash"] for r in records}

@@ -76,16 +76,15 @@ def figure_2(out: Path, full: bool, log, engine: dict | None = None) -> dict:
     from ..api import intruder_run
     from ..model import Material
     from .drag import DEFAULT_SPEEDS, PAPER_CRITICAL_FORCE, acceptance, summarize
-    from .engine import drag_unit, run_units
+    from .engine import drag_unit, finished, run_units
 
     speeds = DEFAULT_SPEEDS if full else [10.0 ** -k for k in range(2, 8)]
     cases = FIG2_FULL_CASES if full else [(24.0, "coarse")]
     reference = "L24-default" if full else "L24-coarse"
     names = {f"L{L:g}-{mesh}": L for L, mesh in cases}
-    todo = [drag_unit(f"fig2-{name}", intruder_run(L=L, speed=speeds[0], mesh=name.split("-")[1]), speeds,
-                      checks=full and name == reference)
-            for name, L in names.items() if not (out / "cases" / f"fig2-{name}" / "summary.json").exists()]
-    run_units(todo, out, engine, log)
+    units = [drag_unit(f"fig2-{name}", intruder_run(L=L, speed=speeds[0], mesh=name.split("-")[1]), speeds,
+                       checks=full and name == reference) for name, L in names.items()]
+    run_units([u for u in units if not finished(out, u)], out, engine, log)
     results = {name: summarize(out / "cases" / f"fig2-{name}", speeds, L) for name, L in names.items()}
     import shutil
 
