@@ -414,6 +414,9 @@ class IntruderProblem:
         model, not of the NGF model, and is labelled so.
         """
         total, saved = NewtonRecord(), self.state.vec.CreateVector()
+        if self.cap_active():
+            self._capped = (self.state.vec.CreateVector(), self.regularization)
+            self._capped[0].data = self.state.vec
         while self.cap_active() and growth > 1.02:
             cap = self.regularization.stress_ratio_cap * growth
             if cap > largest:
@@ -429,6 +432,19 @@ class IntruderProblem:
                 self.regularization = previous
                 growth = np.sqrt(growth)
         return total
+
+    def restore_capped(self) -> None:
+        """Back to the state at the base cap, if :meth:`release_cap` raised it.
+
+        A raised cap lets ``mu`` grow in the fast wake (0.86 at ``V = 1e-2``, ``L/d = 18``,
+        0.1 d on the intruder) and the pressure there fall to 1e-3 ``P_a``: from such a state
+        every Newton step of the next speed drives a wake pressure negative. Continuation
+        therefore goes on from the state at the base cap; the released one is only reported.
+        """
+        capped = getattr(self, "_capped", None)
+        if capped is not None:
+            self.state.vec.data = capped[0]
+            self.regularization, self._capped = capped[1], None
 
     def cap_active(self, max_stress_ratio: float | None = None) -> bool:
         """Whether the stress-ratio cap binds (``max mu >= 0.98 cap``); pass ``max mu`` if known."""
@@ -641,8 +657,10 @@ def walk_speed(problem: IntruderProblem, speed: float, max_decades_per_step: flo
     """Speed control: continue a converged drag state to ``speed`` in ``log10 V``, adaptively.
 
     The scaled fields (``u = v/V``, ``G = g/V``) of the last converged speed are the
-    predictor; a failed step is halved. The stress-ratio cap is then released if it binds.
+    predictor (at the base stress-ratio cap, :meth:`IntruderProblem.restore_capped`); a failed
+    step is halved. The stress-ratio cap is then released if it binds.
     """
+    problem.restore_capped()
 
     def set_speed(log_v):
         v = 10.0**log_v
