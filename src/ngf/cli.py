@@ -46,7 +46,7 @@ def _intruder_common(p) -> None:
     p.add_argument("--L", type=float, default=24.0, help="L/d, inner wall to intruder centre (default 24)")
     p.add_argument("--D", type=float, default=None, help="D/d, intruder diameter (default 2)")
     p.add_argument("--wall-speed", type=float, default=0.0, help="Omega R_i sqrt(rho_s/P_a), >= 0 (default 0: drag)")
-    p.add_argument("--mesh", default="default", help="mesh preset: coarse (0.23 d at the intruder), default (0.1 d), fine (0.05 d)")
+    p.add_argument("--mesh", default="default", help="mesh preset: coarse (0.23 d at the intruder), default (0.1 d), fine (0.07 d)")
     p.add_argument("--intruder-size", type=float, default=None, help="override: element size on the intruder [d]")
     p.add_argument("--intruder-fluidity", choices=("filled", "neumann"), default="filled",
                    help="fluidity solved inside the disc (paper) or zero flux on its boundary")

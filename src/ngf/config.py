@@ -180,9 +180,10 @@ class IntruderMesh(MeshSettings):
 INTRUDER_MESH_PRESETS: dict[str, IntruderMesh] = {
     "coarse": IntruderMesh(intruder_size=0.23, wall_size=0.3, outer_size=5.0),
     # 0.1 d on the intruder (SPEC §6: 0.05-0.1 d): at 0.2 d the L/d = 34 creep force path
-    # stalls where a yielded patch appears on the surface (docs/intruder.md); +2.6 % elements
+    # stalls where a yielded patch appears on the surface (docs/intruder.md); +2.6 % elements.
+    # fine: 0.07 d (at 0.05 d the cold drag start at beta = 0 stalls, residual 11.5)
     "default": IntruderMesh(intruder_size=0.1, wall_size=0.2, outer_size=4.0),
-    "fine": IntruderMesh(intruder_size=0.05, wall_size=0.15, outer_size=3.0),
+    "fine": IntruderMesh(intruder_size=0.07, wall_size=0.15, outer_size=3.0),
 }
 
 
