@@ -28,13 +28,27 @@ def drag():
     pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: None)
     pb.set_speed(1e-2)
     pb.cold_drag_solve()
+    caps = {"released_1e2": pb.regularization.stress_ratio_cap}
     walk_speed(pb, 2e-3)
+    caps["at_2e3"] = pb.regularization.stress_ratio_cap
     state_2e3 = pb.state.vec.CreateVector()
     state_2e3.data = pb.state.vec
     walk_speed(pb, 1e-3)
-    at_1e3 = {"force": pb.forces()["multiplier"], "regularization": pb.regularization, "state_2e3": state_2e3}
+    at_1e3 = {"force": pb.forces()["multiplier"], "regularization": pb.regularization, "state_2e3": state_2e3,
+              "caps": caps}
     walk_speed(pb, 1e-4)
     return pb, at_1e3
+
+
+def test_speed_walk_continues_at_the_base_cap(drag):
+    """At 1e-2 the cap binds and is released (raised); the walk to slower speeds goes on from
+    the state at the base cap (``restore_capped``), so where the cap no longer binds the
+    run's own cap is back in use."""
+    pb, at_1e3 = drag
+    base = pb.run.regularization.stress_ratio_cap
+    assert at_1e3["caps"]["released_1e2"] > base  # released at 1e-2: the check is not vacuous
+    assert at_1e3["caps"]["at_2e3"] > base  # binds again at 2e-3, released from the base cap again
+    assert pb.regularization.stress_ratio_cap == base  # at 1e-4 the cap does not bind: not raised
 
 
 @pytest.mark.parametrize("L", [0.5, 1.5, 2.9, 18.0, 30.0])
