@@ -414,10 +414,11 @@ class IntruderProblem:
         model, not of the NGF model, and is labelled so.
         """
         total, saved = NewtonRecord(), self.state.vec.CreateVector()
-        if self.cap_active():
+        active = self.cap_active()
+        if active:  # continuation goes on from this state (restore_capped)
             self._capped = (self.state.vec.CreateVector(), self.regularization)
             self._capped[0].data = self.state.vec
-        while self.cap_active() and growth > 1.02:
+        while active and growth > 1.02:
             cap = self.regularization.stress_ratio_cap * growth
             if cap > largest:
                 break
@@ -431,6 +432,7 @@ class IntruderProblem:
                 self.state.vec.data = saved
                 self.regularization = previous
                 growth = np.sqrt(growth)
+            active = self.cap_active()
         return total
 
     def restore_capped(self) -> None:

@@ -68,8 +68,8 @@ class _Factorization:
     values (``AssembleLinearization`` fills it in place), so ``inverse.Update()`` can redo the
     numeric factorization on the stored symbolic analysis (ordering, elimination tree).
     ``benchmarks/linear_solvers.py`` measured it 20 % cheaper than a new ``Inverse`` for
-    UMFPACK and 5x cheaper for PARDISO, with the same result. One slot only: a factorization holds hundreds of MB, and it is dropped before
-    a different matrix is factorized.
+    UMFPACK and 5x cheaper for PARDISO, with the same result. One slot only: a factorization
+    holds hundreds of MB, and it is dropped before a different matrix is factorized.
     """
 
     slot: tuple | None = None  # (matrix, free-DOF mask, solver, inverse)
