@@ -19,8 +19,8 @@ import time
 # F_c/(P_a D): the drag force at V sqrt(rho_s/P_a) = 1e-7, Omega = 0, L/d = 24, measured per
 # mesh preset (docs/intruder.md, Fig. 2 table; computing it costs ~25 min, so it is a constant
 # here, not recomputed). default: 0.1 d on the intruder since 2026-12-14 (2.4168 at the old
-# 0.2 d); fine: still the value of the old fine preset (0.17 d), not yet re-measured at 0.05 d.
-CRITICAL_FORCE = {"coarse": 2.4138, "default": 2.4298, "fine": 2.4247}
+# 0.2 d); fine: 0.07 d on the intruder (2.4247 at the old 0.17 d).
+CRITICAL_FORCE = {"coarse": 2.4138, "default": 2.4298, "fine": 2.4351}
 CREEP_RATIO = 0.75  # F/F_c of the `creep` case
 WARM_RATIO = 0.85  # F/F_c of `creep-warm`: the next step of the quick-mode force ladder
 WALL_SPEED = 1e-5  # Omega R_i sqrt(rho_s/P_a) of `annular`, `creep`, `creep-warm`
