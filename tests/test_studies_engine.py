@@ -23,10 +23,15 @@ def family(wall_speed):
 def test_families_run_on_two_workers_and_resume(tmp_path):
     units = [family(1e-5), family(1e-4)]
     engine = {"serial": False, "n_workers": 2, "progress": False}
+    stale = tmp_path / "cases" / "creep-W1e-05" / "F=9,W=1e-05"  # a point of an earlier configuration
+    stale.mkdir(parents=True)
+    (stale / "done.json").write_text("{}")
+    (tmp_path / "cases" / "creep-W1e-05" / "notes").mkdir()  # not the engine's: kept
     summary = run_units(units, tmp_path, engine, log=lambda m: None)
     assert summary["counts"]["done"] == 6 and summary["run_now"] == 6
     rows = open_existing(tmp_path).rows()
     assert len(rows) == 6 and {r["status"] for r in rows} == {"done"}
+    assert not stale.exists() and (stale.parent / "notes").is_dir()
     for r in rows:  # every point's Result and its record beside it
         assert (tmp_path / r["result_dir"] / "result.json").exists()
         assert json.loads((tmp_path / r["result_dir"] / "done.json").read_text())["case_hash"] == r["case_hash"]

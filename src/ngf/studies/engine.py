@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import shutil
 import sys
 import time
 from dataclasses import dataclass, field
@@ -93,6 +94,24 @@ def finished(out: Path, unit: Unit) -> bool:
     return (where / "summary.json").exists() and stored == {d: point_hash(unit, r) for d, r in unit.points.items()}
 
 
+def prune(cases_dir: Path, name: str, points: dict, log) -> list[str]:
+    """Remove the point directories of ``cases_dir/name`` that its finished study no longer has.
+
+    Points are named by their prescribed values (``F=<force>,W=<wall speed>``, ``V=<speed>``):
+    when a configuration changes (a new ``F_c`` moves every force of a family) the old points
+    would stay beside the new ones, never read but misleading. Only directories the engine
+    wrote (those with a ``done.json``) are removed; each removal is logged.
+    """
+    keep = {cases_dir / d for d in points}
+    removed = []
+    for d in sorted((cases_dir / name).iterdir()):
+        if d.is_dir() and (d / "done.json").exists() and d not in keep:
+            shutil.rmtree(d)
+            removed.append(d.name)
+            log(f"{name}: removed {d.name}, a point of an earlier configuration")
+    return removed
+
+
 def point_hash(unit: Unit, run: IntruderRun) -> str:
     """A point's key: its configuration's hash and its study (the same configuration reached
     along two continuation paths, e.g. a family's base and another's wall-speed ladder, is
@@ -138,6 +157,7 @@ def unit_task(payload: dict, out: str, report=None) -> list[dict]:
 
         try:
             _study(ctx, cases_dir, log, on_saved)
+            prune(cases_dir, ctx["name"], points, log)
             atomic_write_text(cases_dir / ctx["name"] / "unit.json", json.dumps({"points": points}, indent=1))
         except ConvergenceError as exc:  # deterministic: recorded, not retried
             log(f"{ctx['name']}: {exc}")
