@@ -101,3 +101,33 @@ def test_rate_independent_range():
 
     assert rate_independent_up_to({"1e-06": 0.035, "1e-05": 0.012, "0.0001": -0.045, "0.001": -0.151}) == 1e-4
     assert rate_independent_up_to({"1e-06": 0.2, "1e-05": 0.0}) is None
+
+
+def _family(L, w, ratios, speeds, fc=2.0, elements=100, mesh="default"):
+    return {"L_over_d": L, "base_wall_speed": w, "critical_force_over_PaD": fc, "elements": elements,
+            "mesh_preset": mesh, "force_ladder": {"force_over_PaD": [r * fc for r in ratios], "wall_speed": [w] * len(ratios),
+                                                  "intruder_speed": [-v for v in speeds]}}
+
+
+def test_fig_s3_rate_dependence_compares_each_decade_with_the_base_wall_speed():
+    from ngf.studies.creep_figures import rate_dependence
+
+    r = [0.75, 0.95]
+    table = rate_dependence([_family(24, 1e-5, r, [2e-8, 3e-7]), _family(24, 1e-4, r, [2e-7, 1.5e-6]),
+                             _family(34, 1e-4, r, [1e-7, 1e-6])])  # no 1e-5 family at L/d = 34: left out
+    assert list(table) == ["L24"] and list(table["L24"]) == ["0.0001"]
+    assert table["L24"]["0.0001"]["0.75"] == pytest.approx(0.0, abs=1e-12)  # rate-independent
+    assert table["L24"]["0.0001"]["0.95"] == pytest.approx(-0.5)  # half the linear speed
+
+
+def test_creep_mesh_study_row_against_the_finest_mesh():
+    from ngf.studies.reproduce import _creep_mesh_study
+
+    r = [0.75, 0.95, 1.05]
+    families = {"L24-coarse-W1e-05": _family(24, 1e-5, r, [1.1e-8, 1e-7, 1e-5], elements=10, mesh="coarse"),
+                "L24-fine-W1e-05": _family(24, 1e-5, r, [1e-8, 1e-7, 1e-5], elements=40, mesh="fine"),
+                "L34-default-W1e-05": _family(34, 1e-5, r, [1e-9, 1e-8, 1e-6])}
+    rows = _creep_mesh_study({"families": families})
+    coarse = next(row for row in rows if row.startswith("| coarse"))
+    assert coarse.endswith("| 10.0% |") and "1.10e-08" in coarse
+    assert _creep_mesh_study({"families": {"L24-fine-W1e-05": families["L24-fine-W1e-05"]}}) == []

@@ -106,6 +106,23 @@ def creep_against_force(path: Path, curves, ratio: bool, drag=None):
     """Paper Fig. 4: ``|V_c|`` (log) against ``F/F_c`` (or ``F/(P_a D)``); ``drag`` an
     optional ``(force, speed)`` drag curve overlaid dashed."""
     fig, ax = plt.subplots(figsize=(5.2, 4.0))
+    _creep_force_axes(ax, curves, ratio, drag)
+    _finish(fig, path, ax)
+
+
+def creep_panels(path: Path, panels):
+    """Paper Fig. S3: a panel per geometry, ``(title, curves, drag)`` each, of ``|V_c|``
+    against ``F/F_c`` (a curve per wall speed) with that geometry's drag curve; one log axis."""
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.8), sharey=True, squeeze=False)
+    for ax, (title, curves, drag) in zip(axes[0], panels):
+        _creep_force_axes(ax, curves, True, drag)
+        ax.set_title(title, fontsize=9)
+    for ax in axes[0][1:]:
+        ax.set_ylabel("")
+    _finish(fig, path, *axes[0])
+
+
+def _creep_force_axes(ax, curves, ratio: bool, drag) -> None:
     for label, f, v in curves:
         ax.semilogy(f, np.abs(v), "o-", ms=4, label=label)
     if drag is not None:
@@ -115,7 +132,6 @@ def creep_against_force(path: Path, curves, ratio: bool, drag=None):
         ax.set_xlim(min(np.min(c[1]) for c in curves) - 0.05, max(np.max(c[1]) for c in curves) + 0.1)
     ax.set_xlabel(r"$F/F_c$" if ratio else r"$F/(P_a D)$")
     ax.set_ylabel(CREEP_SPEED_LABEL)
-    _finish(fig, path, ax)
 
 
 def _yield_map(ax, data, mu_s: float, title: str) -> None:

@@ -55,9 +55,8 @@ def figure_creep(out: Path, full: bool, drag_cases: dict, log, engine: dict | No
         raise ConvergenceError(f"the reference creep family {reference} failed: {failed[reference]}", [])
     results = {name: summarize(out / "cases" / u.name, u.run.force, u.run.wall_speed, u.options["forces"],
                                u.options["wall_speeds"]) for name, u in families.items() if name not in failed}
-    drag = drag_cases.get("L24-" + reference.split("-")[1]) or next(iter(drag_cases.values()))
     return {"families": results, "failed_families": failed, "reference": reference,
-            **_figures(out, results, reference, drag)}
+            **_figures(out, results, reference, drag_cases)}
 
 
 def _failed_families(summary, families: dict) -> dict:
@@ -92,7 +91,14 @@ def _ladder(summary: dict, key: str):
     return np.asarray(t["force_over_PaD"]), np.asarray(t["wall_speed"]), np.asarray(t["intruder_speed"])
 
 
-def _figures(out: Path, results: dict, reference: str, drag: dict) -> dict:
+def _drag_ratio(drag: dict | None):
+    """A Fig. 2 chain as ``(F/F_c, V)``, to overlay on a creep figure (None stays None)."""
+    if drag is None:
+        return None
+    return np.asarray(drag["force_over_PaD"]) / drag["critical_force_over_PaD"], np.asarray(drag["speed"])
+
+
+def _figures(out: Path, results: dict, reference: str, drag_cases: dict) -> dict:
     ref = results[reference]
     case = out / "cases" / f"creep-{reference}"
     shutil.copy(case / "fig3.png", out / "fig3.png")
@@ -102,19 +108,20 @@ def _figures(out: Path, results: dict, reference: str, drag: dict) -> dict:
     for name, s in results.items():
         if name.endswith(f"{mesh}-W1e-05"):
             fig4.append((f"L/d = {s['L_over_d']:g}", *_ratio_ladder(s)))
-    curve = (np.asarray(drag["force_over_PaD"]) / drag["critical_force_over_PaD"], np.asarray(drag["speed"]))
+    curve = _drag_ratio(drag_cases.get(f"L24-{mesh}") or next(iter(drag_cases.values())))
     plots.creep_against_force(out / "fig4.png", fig4, ratio=True, drag=curve)
     write_curves_csv(out / "fig4.csv", fig4 + [("drag, wall at rest", *curve)], "force_ratio", "intruder_speed")
-    _supplement(out, results)
-    numbers = {"creep_slope": ref["creep_slope"], "paper_creep_slope": PAPER_CREEP_SLOPE}
+    numbers = {"creep_slope": ref["creep_slope"], "paper_creep_slope": PAPER_CREEP_SLOPE,
+               **_supplement(out, results, drag_cases)}
     numbers.update(_figure_5(out, case, ref))
     numbers["rate_independence"] = deviations = _rate_independence(ref)
     numbers["rate_independent_up_to"] = rate_independent_up_to(deviations)
     return numbers
 
 
-def _supplement(out: Path, results: dict) -> None:
-    """Figs. S2b-c (the L/d = 24 families on every mesh) and S3 (every L and wall speed)."""
+def _supplement(out: Path, results: dict, drag_cases: dict) -> dict:
+    """Figs. S2b-c (the L/d = 24 families on every mesh) and S3 (every L and wall speed, a
+    panel per L with its drag curve); returns Fig. S3's :func:`rate_dependence`."""
     meshes = {n.split("-")[1]: s for n, s in results.items() if n.startswith("L24-") and n.endswith("W1e-05")}
     if len(meshes) > 1:
         curves = [(f"{m}", *_ladder(s, "wall_speed_ladder")[1:]) for m, s in meshes.items() if "wall_speed_ladder" in s]
@@ -123,11 +130,39 @@ def _supplement(out: Path, results: dict) -> None:
         curves = [(m, *_ratio_ladder(s)) for m, s in meshes.items()]
         plots.creep_against_force(out / "fig_s2c.png", curves, ratio=True)
         write_curves_csv(out / "fig_s2c.csv", curves, "force_ratio", "intruder_speed")
-    s3 = [(f"L/d = {s['L_over_d']:g}, W = {s['base_wall_speed']:g}", *_ratio_ladder(s))
-          for n, s in results.items() if "-default-" in n]
-    if len(s3) > 3:
-        plots.creep_against_force(out / "fig_s3.png", s3, ratio=True)
-        write_curves_csv(out / "fig_s3.csv", s3, "force_ratio", "intruder_speed")
+    s3 = {n: s for n, s in results.items() if "-default-" in n}
+    if len(s3) <= 3:
+        return {}
+    by_length: dict = {}
+    for s in sorted(s3.values(), key=lambda s: s["base_wall_speed"]):
+        by_length.setdefault(s["L_over_d"], []).append((f"W = {s['base_wall_speed']:g}", *_ratio_ladder(s)))
+    panels = [(f"L/d = {L:g}", curves, _drag_ratio(drag_cases.get(f"L{L:g}-default")))
+              for L, curves in sorted(by_length.items())]
+    plots.creep_panels(out / "fig_s3.png", panels)
+    write_curves_csv(out / "fig_s3.csv", [(f"{t}, {c[0]}", *c[1:]) for t, curves, _ in panels for c in curves],
+                     "force_ratio", "intruder_speed")
+    return {"rate_dependence_s3": rate_dependence(s3.values())}
+
+
+def rate_dependence(families, reference_wall_speed: float = BASE_WALL_SPEED) -> dict:
+    """Fig. S3 in numbers: ``(V_c/W) / (V_c/W at the reference wall speed) - 1`` at each
+    ``F/F_c`` of the force ladders, ``{"L<L>": {"<W>": {"<F/F_c>": deviation}}}``.
+
+    Zero where the creep is rate-independent (a decade in ``W``, a decade in ``V_c``).
+    """
+    ladders = {}
+    for s in families:
+        ratios, v = _ratio_ladder(s)
+        ladders.setdefault(s["L_over_d"], {})[s["base_wall_speed"]] = dict(zip(np.round(ratios, 3), np.abs(v)))
+    table = {}
+    for L, by_speed in sorted(ladders.items()):
+        ref = by_speed.get(reference_wall_speed)
+        if ref is None:
+            continue
+        table[f"L{L:g}"] = {f"{w:g}": {f"{r:g}": float(v / w / (ref[r] / reference_wall_speed) - 1)
+                                        for r, v in row.items() if r in ref}
+                            for w, row in sorted(by_speed.items()) if w != reference_wall_speed}
+    return table
 
 
 def _ratio_ladder(s: dict):

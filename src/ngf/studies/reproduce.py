@@ -133,6 +133,8 @@ def _creep_report(summary: dict) -> list[str]:
         f"| rate-independent range (every V_c/(Omega R_i) within 5 % of the slope) | "
         f"Omega R_i <= {creep['rate_independent_up_to']:g} | Omega R_i <~ 1e-3 |",
         "",
+        *_creep_mesh_study(creep),
+        *_creep_rate_dependence(creep),
         *_settings(creep),
         *[f"**Family {k} failed** (not in the figures): {v}" for k, v in creep.get("failed_families", {}).items()],
         "",
@@ -140,6 +142,48 @@ def _creep_report(summary: dict) -> list[str]:
         "Data: figN.csv beside each figN.png; every point's result.json under cases/, the catalog in catalog.sqlite.",
         "",
     ]
+
+
+def _creep_mesh_study(creep: dict) -> list[str]:
+    """Figs. S2b-c: the L/d = 24 families (wall speed 1e-5) on every mesh, against the finest."""
+    meshes = {n.split("-")[1]: f for n, f in creep["families"].items() if n.startswith("L24-") and n.endswith("W1e-05")}
+    if len(meshes) < 2:
+        return []
+    finest = max(meshes.values(), key=lambda f: f["elements"])
+    rows = ["### Figs. S2b-c: the creep on three meshes (L/d = 24, wall speed 1e-5)", "",
+            "![Fig. S2b](fig_s2b.png) ![Fig. S2c](fig_s2c.png)", "",
+            f"| mesh | elements | F_c | creep slope | V_c at F/F_c = 0.75 | 0.95 | 1.05 | max change from {finest['mesh_preset']}, F/F_c <= 0.95 |",
+            "|---|---|---|---|---|---|---|---|"]
+    ref = dict(zip(*_force_ratio_ladder(finest)))
+    for m, f in sorted(meshes.items(), key=lambda kv: kv[1]["elements"]):
+        v = dict(zip(*_force_ratio_ladder(f)))
+        change = max(abs(v[r] / ref[r] - 1) for r in v if r in ref and r <= 0.95)
+        rows.append(f"| {m} | {f['elements']} | {f['critical_force_over_PaD']:.4f} | {_fmt(f.get('creep_slope'))} | "
+                    + " | ".join(_fmt(v.get(r)) for r in (0.75, 0.95, 1.05)) + f" | {change:.1%} |")
+    return rows + ["", "Speeds `|V_c| sqrt(rho_s/P_a)`; each mesh's ratio is to its own F_c.", ""]
+
+
+def _force_ratio_ladder(family: dict):
+    t = family["force_ladder"]
+    ratios = [round(f / family["critical_force_over_PaD"], 3) for f in t["force_over_PaD"]]
+    return ratios, [abs(v) for v in t["intruder_speed"]]
+
+
+def _creep_rate_dependence(creep: dict) -> list[str]:
+    """Fig. S3: ``(V_c/W)/(V_c/W at 1e-5) - 1`` by geometry, wall speed and force."""
+    table = creep.get("rate_dependence_s3")
+    if not table:
+        return []
+    ratios = sorted({r for by_w in table.values() for row in by_w.values() for r in row}, key=float)
+    rows = ["### Fig. S3: rate dependence (L/d = 18, 24, 34; wall speeds 1e-5, 1e-4, 1e-3)", "",
+            "![Fig. S3](fig_s3.png)", "",
+            "(V_c/W) / (V_c/W at W = 1e-5) - 1 (zero: a decade in wall speed gives a decade in V_c;",
+            "the paper: rate-independent for F/F_c <= 0.95, converging to the drag curve above 1):", "",
+            "| L/d, W | " + " | ".join(f"{r}" for r in ratios) + " |", "|---" * (len(ratios) + 1) + "|"]
+    for L, by_w in table.items():
+        for w, row in by_w.items():
+            rows.append(f"| {L[1:]}, {w} | " + " | ".join(f"{row[r]:+.1%}" if r in row else "-" for r in ratios) + " |")
+    return rows + [""]
 
 
 def _settings(creep: dict) -> list[str]:
@@ -162,7 +206,9 @@ def _report(summary: dict) -> str:
     lines = [
         "# ngf reproduction of Henann & Kamrin, *mechanically-induced creep*",
         "",
-        f"mode: {summary['mode']}, ngf {summary['ngf_version']}, {summary['seconds']:.0f} s",
+        f"mode: {summary['mode']}, ngf {summary['ngf_version']}; this run {summary['seconds']:.0f} s; the drag chains'",
+        f"and creep families' own run times add up to {summary['study_seconds']:.0f} s (studies found finished",
+        "on disk are reused, not rerun; with several workers they overlap)",
         "",
         "## Fig. S1: annular shear without intruder (A = 1.8, wall speed 1e-5)",
         "",
@@ -212,6 +258,14 @@ def _report(summary: dict) -> str:
     return "\n".join(lines)
 
 
+def study_seconds(summary: dict) -> float:
+    """The summed wall times of the drag chains and creep families in ``summary`` (however
+    many runs of ``ngf reproduce`` computed them)."""
+    chains = summary.get("fig_2", {}).get("cases", {}).values()
+    families = (summary.get("creep") or {}).get("families", {}).values()
+    return float(sum(c["seconds"] for c in chains) + sum(f["seconds"] for f in families))
+
+
 def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True, engine: dict | None = None) -> dict:
     """Run the studies, write ``report.md``, ``summary.json`` and the figures to ``out``.
 
@@ -248,6 +302,7 @@ def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True
             log(f"reproduce: creep figures failed: {exc}")
             summary["creep"], summary["creep_error"] = {}, str(exc)
     summary["seconds"] = time.perf_counter() - t0
+    summary["study_seconds"] = study_seconds(summary)
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
     report = _report(summary)
     atomic_write_text(out / "report.md", report)
