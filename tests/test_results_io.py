@@ -20,6 +20,16 @@ def test_result_writes_numpy_scalars_and_nan_as_null(tmp_path):
     assert not list(tmp_path.glob(".ngf-tmp-*"))  # the temporary folder is gone
 
 
+def test_written_files_have_the_mode_of_a_plain_open(tmp_path):
+    import os
+
+    from ngf.results import atomic_write_text
+
+    atomic_write_text(tmp_path / "a.json", "{}")
+    (tmp_path / "b.json").write_text("{}")
+    assert os.stat(tmp_path / "a.json").st_mode == os.stat(tmp_path / "b.json").st_mode  # not mkstemp's 0600
+
+
 def test_unconverged_result_is_never_written(tmp_path):
     res = Result({"converged": False}, {"r": np.array([1.0])})
     try:
@@ -131,3 +141,17 @@ def test_creep_mesh_study_row_against_the_finest_mesh():
     coarse = next(row for row in rows if row.startswith("| coarse"))
     assert coarse.endswith("| 10.0% |") and "1.10e-08" in coarse
     assert _creep_mesh_study({"families": {"L24-fine-W1e-05": families["L24-fine-W1e-05"]}}) == []
+
+
+def test_the_full_report_renders_every_figure_from_its_summary():
+    """The committed complete run (``docs/results/full``, not re-run in CI) still renders with
+    this code: every figure of the paper and the comparison tables."""
+    from pathlib import Path
+
+    from ngf.studies.reproduce import _report
+
+    full = Path(__file__).parents[1] / "docs" / "results" / "full"
+    report = _report(json.loads((full / "summary.json").read_text()))
+    for fig in ("fig_s1", "fig2", "fig_s2a", "fig3", "fig4", "fig5", "fig_s2b", "fig_s2c", "fig_s3"):
+        assert f"({fig}.png)" in report and (full / f"{fig}.png").exists()
+    assert "| L/d, W | 0.75 |" in report and "| default | 27959 | 2.4298 |" in report

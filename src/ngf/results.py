@@ -90,6 +90,17 @@ def _json_list(values) -> list:
     return [None if v is None or not np.isfinite(v) else float(v) for v in np.asarray(values, dtype=float)]
 
 
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+# Results are shared files: ``mkstemp`` creates its file private (0600), so the mode a plain
+# ``open`` would give (0666 less the umask) is restored before the rename. Read once, at import.
+_FILE_MODE = 0o666 & ~_umask()
+
+
 @contextmanager
 def atomic_path(path: Path):
     """Yield a temporary path beside ``path``; on success it is renamed to ``path``.
@@ -104,6 +115,7 @@ def atomic_path(path: Path):
     os.close(fd)
     try:
         yield Path(tmp)
+        os.chmod(tmp, _FILE_MODE)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
