@@ -13,6 +13,11 @@ import numpy as np
 from ..errors import ConvergenceError
 from .newton import NewtonRecord
 
+# A step may stretch by this fraction to reach the target: the alternative is a sliver of a
+# last step, which costs a whole Newton solve (4 iterations for a 0.014 P_a D remainder in the
+# benchmark creep path, docs/benchmarks.md).
+STRETCH = 0.125
+
 
 def follow_path(
     solve_at: Callable[[float], NewtonRecord],
@@ -29,7 +34,7 @@ def follow_path(
 
     ``solve_at(s)`` runs Newton at parameter ``s`` from the current ``state``. A failed step is
     halved (down to ``min_step``), a success lets the next step grow by 1.5 (up to
-    ``first_step``). The first step is ``initial_step`` if given (a path known to be stiff
+    ``first_step``); a step within ``STRETCH`` of the remaining distance goes to ``stop``. The first step is ``initial_step`` if given (a path known to be stiff
     at its start), else ``first_step``. ``start`` must already be solvable from the initial state.
 
     ``predictor``: each step after the first starts from the secant extrapolation of the last
@@ -43,7 +48,7 @@ def follow_path(
     s, step = start, abs(initial_step or first_step)
     total.merge(solve_at(s))
     while s != stop:
-        trial = stop if abs(stop - s) <= step else s + direction * step
+        trial = stop if abs(stop - s) <= step * (1 + STRETCH) else s + direction * step
         saved.data = state.vec
         if predictor and s_prev is not None:
             factor = (trial - s) / (s - s_prev)

@@ -1,0 +1,47 @@
+"""Step control of :func:`ngf.fem.continuation.follow_path` on a fake problem (no solve)."""
+
+import pytest
+
+from ngf.errors import ConvergenceError
+from ngf.fem.continuation import follow_path
+from ngf.fem.newton import NewtonRecord
+
+
+class _Vec:
+    """Enough of an NGSolve vector for the step control: a copy and an assignment."""
+
+    def __init__(self):
+        self.data = None
+
+    def CreateVector(self):  # noqa: N802 - NGSolve's name
+        return _Vec()
+
+
+class _State:
+    vec = _Vec()
+
+
+def path(stop, first_step, fails_above=None, min_step=1e-3, once=False):
+    """The parameters tried; Newton "fails" above ``fails_above`` (only the first time if ``once``)."""
+    trials = []
+
+    def solve_at(s):
+        failed_before = any(t > fails_above for t in trials) if fails_above is not None else False
+        trials.append(round(s, 6))
+        if fails_above is not None and s > fails_above and not (once and failed_before):
+            raise ConvergenceError("too far", [])
+        return NewtonRecord()
+
+    follow_path(solve_at, _State(), 0.0, stop, first_step=first_step, min_step=min_step, log=lambda m: None)
+    return trials
+
+
+def test_the_last_step_stretches_instead_of_leaving_a_sliver():
+    assert path(1.0, 0.32) == [0.0, 0.32, 0.64, 1.0]  # not 0.96 and then 1.0
+    assert path(1.0, 0.3) == [0.0, 0.3, 0.6, 0.9, 1.0]  # 0.4 left is more than 1.125 steps
+
+
+def test_a_failed_step_is_halved_and_a_stall_raises():
+    assert path(1.0, 0.8, fails_above=0.5, once=True) == [0.0, 0.8, 0.4, 1.0]  # 0.8 failed: 0.4, then 0.6 to go
+    with pytest.raises(ConvergenceError, match="stalled at 0.5"):
+        path(1.0, 0.5, fails_above=0.5, min_step=0.1)
