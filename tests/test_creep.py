@@ -204,3 +204,19 @@ def test_force_by_speed_walk_reaches_the_same_state(creep):
             speeds.append(pb.intruder_speed())
     assert speeds[0] == pytest.approx(speeds[1], rel=1e-6)
     assert speeds[0] == pytest.approx(-5.24885e-6, rel=1e-4)
+
+
+def test_amplitude_path_reaches_the_state_of_the_direct_start():
+    """The force-free intruder at A = 1.2 reached directly and by continuation in A from the
+    paper's 1.8 (the fallback of cold_creep_solve): the same steady state to the 1e-4 level at
+    which two paths on this coarse reduced mesh reach nearby discrete states (measured:
+    2.6e-4 in the speed; docs/intruder.md, "nearby steady states"); the run's A is restored."""
+    run = intruder_run(L=8.0, force=1.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, material={"A": 1.2}, **SMALL)
+    direct = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
+    direct.free_intruder_solve()
+    walked = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
+    rec = walked.amplitude_path(1.2)
+    assert walked.run is run and rec.iterations > 0
+    assert walked.intruder_speed() == pytest.approx(direct.intruder_speed(), rel=1e-3)
+    g_walked, g_direct = (pb.state.components[2].vec.FV().NumPy() for pb in (walked, direct))
+    assert np.max(np.abs(g_walked - g_direct)) < 1e-3 * np.max(np.abs(g_direct))

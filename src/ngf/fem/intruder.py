@@ -375,6 +375,7 @@ class IntruderProblem:
         return total
 
     FIRST_FORCE_STEP = 1 / 16  # F/(P_a D): loading the carried intruder is stiff at first
+    REFERENCE_AMPLITUDE = 1.8  # the paper's A, at which the creep start is verified
 
     def cold_creep_solve(self, force_over_PaD: float, first_step: float = 0.5) -> NewtonRecord:
         """Creep (``Omega > 0``, force control) from the intruder-free state: the designed path.
@@ -382,7 +383,10 @@ class IntruderProblem:
         1. :meth:`creep_start` (the 1D annular solution, intruder carried by the flow);
         2. the linear Stokes problem with that fluidity frozen (a velocity in equilibrium
            with it; the interpolated one is not), intruder force-free;
-        3. Newton at ``F = 0`` (the intruder moves with the sheared material);
+        3. Newton at ``F = 0`` (the intruder moves with the sheared material); if that fails
+           at a nonlocal amplitude other than the paper's, steps 1-3 at ``A = 1.8`` and then
+           ``A`` walked to the run's (:meth:`amplitude_path`; at ``A = 0.9`` the direct
+           start stalls, the walk converges);
         4. the force raised to ``force_over_PaD`` in ``F/(P_a D)`` steps of at most
            ``first_step``, halved on failure, each from the last converged state; the first
            step is ``FIRST_FORCE_STEP`` (on the paper geometry steps of 0.5, 0.25 and 0.125
@@ -391,6 +395,21 @@ class IntruderProblem:
         With the wall turning, the fluidity is positive everywhere (no floor region), and
         every state on the path is a steady creep state.
         """
+        amplitude = self.run.material.A
+        try:
+            total = self.free_intruder_solve()
+        except ConvergenceError as exc:
+            if amplitude == self.REFERENCE_AMPLITUDE:
+                raise
+            self.log(f"free intruder at A = {amplitude:g} failed ({exc}); continuing in A from "
+                     f"{self.REFERENCE_AMPLITUDE:g}")
+            total = self.amplitude_path(amplitude)
+        self.record.merge(total)
+        total.merge(walk_force(self, force_over_PaD, first_step, self.FIRST_FORCE_STEP))  # adds itself to the record
+        return total
+
+    def free_intruder_solve(self) -> NewtonRecord:
+        """Steps 1-3 of :meth:`cold_creep_solve`: the force-free intruder in the sheared bed."""
         from ngsolve import GridFunction
 
         self.creep_start()
@@ -399,9 +418,31 @@ class IntruderProblem:
         frozen.vec.data = self.state.components[G_].vec
         total = self.newton(self.residual_form(frozen=frozen)).solve(label="stokes start")
         total.merge(self.newton_else_pseudo_transient("free intruder"))  # PTC needed at L/d = 18 (coarse)
-        self.record.merge(total)
-        total.merge(walk_force(self, force_over_PaD, first_step, self.FIRST_FORCE_STEP))  # adds itself to the record
         return total
+
+    def amplitude_path(self, amplitude: float, first_step: float = 0.3) -> NewtonRecord:
+        """The force-free intruder at the nonlocal amplitude ``A = amplitude``, continued from
+        the paper's ``A = 1.8`` in steps of at most ``first_step``, halved on failure."""
+        from .continuation import follow_path
+
+        run = self.run
+
+        def at(A):
+            self._set_amplitude(A)
+            return self.newton(self.form()).solve(label=f"A={A:.4g}")
+
+        try:
+            self._set_amplitude(self.REFERENCE_AMPLITUDE)
+            total = self.free_intruder_solve()
+            total.merge(follow_path(at, self.state, self.REFERENCE_AMPLITUDE, amplitude, first_step,
+                                    first_step / 64, log=self.log))
+        finally:
+            self.run, self._forms = run, {}
+        return total
+
+    def _set_amplitude(self, amplitude: float) -> None:
+        material = self.run.material.model_copy(update={"A": amplitude})
+        self.run, self._forms = self.run.model_copy(update={"material": material}), {}
 
     def release_cap(self, growth: float = 1.25, largest: float = 5.0) -> NewtonRecord:
         """Raise the stress-ratio cap until it is inactive at the converged state, if possible.
