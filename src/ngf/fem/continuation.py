@@ -34,8 +34,9 @@ def follow_path(
 
     ``solve_at(s)`` runs Newton at parameter ``s`` from the current ``state``. A failed step is
     halved (down to ``min_step``), a success lets the next step grow by 1.5 (up to
-    ``first_step``); a step within ``STRETCH`` of the remaining distance goes to ``stop``. The first step is ``initial_step`` if given (a path known to be stiff
-    at its start), else ``first_step``. ``start`` must already be solvable from the initial state.
+    ``first_step``); a step within ``STRETCH`` of the remaining distance goes to ``stop``.
+    The first step is ``initial_step`` if given (a path known to be stiff at its start), else
+    ``first_step``. ``start`` must already be solvable from the initial state.
 
     ``predictor``: each step after the first starts from the secant extrapolation of the last
     two converged states, ``x_s + (trial - s)/(s - s_prev) (x_s - x_prev)``, instead of

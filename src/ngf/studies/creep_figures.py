@@ -152,8 +152,7 @@ def rate_dependence(families, reference_wall_speed: float = BASE_WALL_SPEED) -> 
     """
     ladders = {}
     for s in families:
-        ratios, v = _ratio_ladder(s)
-        ladders.setdefault(s["L_over_d"], {})[s["base_wall_speed"]] = dict(zip(np.round(ratios, 3), np.abs(v)))
+        ladders.setdefault(s["L_over_d"], {})[s["base_wall_speed"]] = speed_by_force_ratio(s)
     table = {}
     for L, by_speed in sorted(ladders.items()):
         ref = by_speed.get(reference_wall_speed)
@@ -168,6 +167,13 @@ def rate_dependence(families, reference_wall_speed: float = BASE_WALL_SPEED) -> 
 def _ratio_ladder(s: dict):
     f, _, v = _ladder(s, "force_ladder")
     return f / s["critical_force_over_PaD"], v
+
+
+def speed_by_force_ratio(s: dict) -> dict:
+    """A family's force ladder as ``{F/F_c to 3 digits: |V_c|}`` (keys that match across
+    families, whose ``F_c`` differ)."""
+    ratios, v = _ratio_ladder(s)
+    return dict(zip(np.round(ratios, 3).tolist(), np.abs(v).tolist()))
 
 
 def _figure_5(out: Path, case: Path, ref: dict) -> dict:

@@ -146,6 +146,8 @@ def _creep_report(summary: dict) -> list[str]:
 
 def _creep_mesh_study(creep: dict) -> list[str]:
     """Figs. S2b-c: the L/d = 24 families (wall speed 1e-5) on every mesh, against the finest."""
+    from .creep_figures import speed_by_force_ratio
+
     meshes = {n.split("-")[1]: f for n, f in creep["families"].items() if n.startswith("L24-") and n.endswith("W1e-05")}
     if len(meshes) < 2:
         return []
@@ -154,19 +156,13 @@ def _creep_mesh_study(creep: dict) -> list[str]:
             "![Fig. S2b](fig_s2b.png) ![Fig. S2c](fig_s2c.png)", "",
             f"| mesh | elements | F_c | creep slope | V_c at F/F_c = 0.75 | 0.95 | 1.05 | max change from {finest['mesh_preset']}, F/F_c <= 0.95 |",
             "|---|---|---|---|---|---|---|---|"]
-    ref = dict(zip(*_force_ratio_ladder(finest)))
+    ref = speed_by_force_ratio(finest)
     for m, f in sorted(meshes.items(), key=lambda kv: kv[1]["elements"]):
-        v = dict(zip(*_force_ratio_ladder(f)))
+        v = speed_by_force_ratio(f)
         change = max(abs(v[r] / ref[r] - 1) for r in v if r in ref and r <= 0.95)
         rows.append(f"| {m} | {f['elements']} | {f['critical_force_over_PaD']:.4f} | {_fmt(f.get('creep_slope'))} | "
                     + " | ".join(_fmt(v.get(r)) for r in (0.75, 0.95, 1.05)) + f" | {change:.1%} |")
     return rows + ["", "Speeds `|V_c| sqrt(rho_s/P_a)`; each mesh's ratio is to its own F_c.", ""]
-
-
-def _force_ratio_ladder(family: dict):
-    t = family["force_ladder"]
-    ratios = [round(f / family["critical_force_over_PaD"], 3) for f in t["force_over_PaD"]]
-    return ratios, [abs(v) for v in t["intruder_speed"]]
 
 
 def _creep_rate_dependence(creep: dict) -> list[str]:
