@@ -19,7 +19,7 @@ from pathlib import Path
 # (docs/benchmarks.md). Set before NumPy and NGSolve load OpenBLAS.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from . import __version__, api, config  # noqa: E402
+from . import __version__, api, cli_transient, config  # noqa: E402
 from .errors import ConvergenceError, InputError  # noqa: E402
 
 
@@ -42,14 +42,15 @@ def _annular_parser(sub) -> None:
     _output_args(p)
 
 
-def _intruder_common(p) -> None:
+def _intruder_common(p, fluidity_flag: bool = True) -> None:
     p.add_argument("--L", type=float, default=24.0, help="L/d, inner wall to intruder centre (default 24)")
     p.add_argument("--D", type=float, default=None, help="D/d, intruder diameter (default 2)")
     p.add_argument("--wall-speed", type=float, default=0.0, help="Omega R_i sqrt(rho_s/P_a), >= 0 (default 0: drag)")
     p.add_argument("--mesh", default="default", help="mesh preset: coarse (0.23 d at the intruder), default (0.1 d), fine (0.07 d)")
     p.add_argument("--intruder-size", type=float, default=None, help="override: element size on the intruder [d]")
-    p.add_argument("--intruder-fluidity", choices=("filled", "neumann"), default="filled",
-                   help="fluidity solved inside the disc (paper) or zero flux on its boundary")
+    if fluidity_flag:
+        p.add_argument("--intruder-fluidity", choices=("filled", "neumann"), default="filled",
+                       help="fluidity solved inside the disc (paper) or zero flux on its boundary")
     p.add_argument("--fluidity-floor", type=float, default=None, help="g_min relative to the speed scale")
     p.add_argument("--smoothing", type=float, default=None, help="width of the |mu-mu_s| smoothing (default 1e-5)")
     p.add_argument("--max-iterations", type=int, default=None, help="Newton iteration cap per solve (default 30)")
@@ -59,7 +60,7 @@ def _intruder_common(p) -> None:
 def _intruder_sections(args) -> dict:
     sections = {
         "geometry": _given(diameter=args.D),
-        "intruder_fluidity": args.intruder_fluidity,
+        "intruder_fluidity": getattr(args, "intruder_fluidity", "filled"),
         "regularization": _given(fluidity_floor=args.fluidity_floor, smoothing=args.smoothing),
         "solver": _given(max_iterations=args.max_iterations, progress=not args.quiet),
     }
@@ -353,7 +354,12 @@ def build_parser() -> argparse.ArgumentParser:
     cfg.add_argument("action", choices=("schema", "check"), help="schema: JSON schema with units and ranges; check: validate FILE")
     cfg.add_argument("file", nargs="?", default=None, help="TOML file with the tables of result.json's config")
     _sweep_parser(sub)
+    cli_transient.add_parser(sub, _output_args, _intruder_common)
     return parser
+
+
+def _cmd_transient(args) -> int:
+    return cli_transient.command(args, api, _solve_and_write, _output_dir, _intruder_sections)
 
 
 COMMANDS = {
@@ -365,6 +371,7 @@ COMMANDS = {
     "creep-curve": _cmd_creep_curve,
     "config": _cmd_config,
     "sweep": _cmd_sweep,
+    "transient": _cmd_transient,
 }
 
 

@@ -249,6 +249,67 @@ class IntruderRun(BaseModel):
         return _check_cap(self)
 
 
+class TimeStepping(BaseModel):
+    """The elasto-viscoplastic law and its implicit time steps (the paper's route, SPEC §7).
+
+    Moduli in ``P_a`` (the public decks' ratios by default: ``G/P = 5e4``, ``K/P = 2e5``).
+    Steps are measured in travel of the reference speed ``S`` (the intruder speed in drag,
+    the wall speed otherwise): ``h = S dt`` in ``d``.
+    """
+
+    model_config = _STRICT
+    shear_modulus: float = Field(5e4, gt=10, le=1e9, description="G/P_a, in (10, 1e9]")
+    bulk_modulus: float = Field(2e5, gt=10, le=1e10, description="K/P_a, in (10, 1e10]")
+    initial_state: Literal["uniform", "compressed"] = Field(
+        "uniform", description="uniform: at rest under P_a (S = 0); compressed: P_a applied elastically to a "
+        "stress-free bed in one increment, as the public decks do")
+    first_step: float = Field(1e-7, gt=0, le=1, description="first step, travel S dt in d, in (0, 1]")
+    max_step: float = Field(1.0, gt=0, le=1e3, description="largest step, travel S dt in d, in (0, 1000]")
+    step_tolerance: float = Field(1e-2, gt=0, lt=1, description="local error of the watched quantity per step, in (0, 1)")
+    steady_tolerance: float | None = Field(
+        1e-4, gt=0, lt=1, description="stop when the watched quantity changed by less than this (relative) over "
+        "the last doubling of time, in (0, 1); none: run the whole duration")
+
+    @model_validator(mode="after")
+    def _steps(self):
+        if not self.max_step >= self.first_step:
+            raise out_of_range("max_step", self.max_step, f">= first_step = {self.first_step:g}")
+        return self
+
+
+class TransientAnnularRun(BaseModel):
+    """Annular shear time-stepped from rest: the inner wall starts at ``t = 0``."""
+
+    model_config = _STRICT
+    annular: AnnularRun = AnnularRun()
+    stepping: TimeStepping = TimeStepping()
+    duration: float = Field(100.0, gt=0, le=1e12, description="t sqrt(P_a/rho_s)/d, in (0, 1e12]")
+
+
+class TransientIntruderRun(BaseModel):
+    """The intruder time-stepped through the paper's loading history.
+
+    Drag (``intruder.speed``): the intruder moves at ``V`` from ``t = 0``, the wall at rest,
+    until the force is steady or the intruder has travelled ``travel``. Creep
+    (``intruder.force`` with a wall speed): the force is applied with the wall at rest and
+    held for ``hold``; then the wall starts and the run goes on until the intruder speed is
+    steady or the wall has travelled ``travel``.
+    """
+
+    model_config = _STRICT
+    intruder: IntruderRun
+    stepping: TimeStepping = TimeStepping()
+    travel: float = Field(1e-2, gt=0, le=1e3, description="largest travel S t [d] (intruder in drag, wall in creep), in (0, 1000]")
+    hold: float = Field(0.0, ge=0, le=1e12, description="creep: time the force is held with the wall at rest, "
+                        "t sqrt(P_a/rho_s)/d, in [0, 1e12]")
+
+    @model_validator(mode="after")
+    def _hold_only_in_creep(self):
+        if self.hold and self.intruder.force is None:
+            raise out_of_range("hold", self.hold, "0 in drag (speed control); the hold belongs to the creep protocol")
+        return self
+
+
 def mesh_preset(name: str) -> MeshSettings:
     """The named mesh preset, or an InputError listing the allowed names."""
     if name not in MESH_PRESETS:

@@ -170,6 +170,19 @@ def floored(x, floor: float):
 
 
 def smoothed_fluidity_source(mu, pressure, width: float, material: Material = GLASS_BEADS):
-    """:func:`fluidity_source` with the switch ``H(x) x^2`` smoothed to ``pos_w(x)^2``."""
+    """:func:`fluidity_source` with the switch ``H(x) x^2`` smoothed to ``pos_w(x)^2``.
+
+    The ``1/mu`` is taken at ``max(mu, mu_s)``: the same where the exact source is non-zero
+    (``mu > mu_s``), and the smoothing's tail ``~ w^4/(16 x^2)`` below yield cannot blow up
+    where ``mu -> 0`` (a bed at rest under a stored stress, :mod:`ngf.fem.evp`).
+    """
     excess = smooth_positive_part(mu - material.mu_s, width)
-    return excess**2 * _sqrt(pressure) / (mu * material.b)
+    return excess**2 * _sqrt(pressure) / (_max(mu, material.mu_s) * material.b)
+
+
+def _max(x, floor: float):
+    if _is_cf(x):
+        import ngsolve
+
+        return ngsolve.IfPos(x - floor, x, floor)
+    return np.maximum(x, floor)

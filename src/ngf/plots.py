@@ -181,3 +181,17 @@ def intruder_fields(path: Path, near: dict, profile: dict, mu_s: float, inner_ra
     c.axhline(mu_s, color="C1", ls=":", lw=1)
     c.set_ylabel(r"$\mu$ (dotted: $\mu_s$)")
     _finish(fig, path, b)
+
+
+def history(path: Path, time, series) -> None:
+    """A time-stepped run: each ``(label, values)`` of ``series`` against time (log axes)."""
+    fig, axes = plt.subplots(len(series), 1, figsize=(6, 2.2 * len(series)), sharex=True)
+    for ax, (label, values) in zip(np.atleast_1d(axes), series):
+        values = np.asarray(values, dtype=float)
+        ax.plot(time, values, ".-", ms=3, label=label)
+        ax.set_xscale("log")
+        if np.all(values > 0):
+            ax.set_yscale("log")
+        ax.set_ylabel(label)
+    np.atleast_1d(axes)[-1].set_xlabel("t sqrt(P_a/rho_s)/d")
+    _finish(fig, path, *np.atleast_1d(axes))

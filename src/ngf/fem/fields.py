@@ -5,19 +5,27 @@ from __future__ import annotations
 import numpy as np
 
 
-def set_boundary_values(gf, cf, boundary: str) -> None:
+def set_boundary_values(gf, cf, boundary: str, exact: bool = False) -> None:
     """Set ``gf = cf`` on the Dirichlet DOFs of ``boundary``, leaving every other DOF alone.
 
     ``GridFunction.Set(cf, BND, definedon=...)`` overwrites the whole vector (interior DOFs
     become zero), which silently destroys an initial guess.
+
+    By default only the non-zero values of ``cf`` are written: a zero ``cf`` leaves what the
+    start put there. (The steady drag start relies on it: its translation field stays on the
+    inner wall's DOFs, ``exp(-(L - D/2)/2) V`` at most, 1e-5 V at ``L/d = 24``; writing the
+    zeros makes the reduced ``L/d = 8`` start of the tests stall. A finding for issue 15.)
+    ``exact`` writes every Dirichlet DOF of ``boundary``, zeros included (a wall stopped).
     """
     from ngsolve import BND, GridFunction
 
+    region = gf.space.mesh.Boundaries(boundary)
     tmp = GridFunction(gf.space)
-    tmp.Set(cf, BND, definedon=gf.space.mesh.Boundaries(boundary))
+    tmp.Set(cf, BND, definedon=region)
     fixed = ~np.array(list(gf.space.FreeDofs()), dtype=bool)
     values, new = gf.vec.FV().NumPy(), tmp.vec.FV().NumPy()
-    touched = fixed & (new != 0)
+    chosen = np.array(list(gf.space.GetDofs(region)), dtype=bool) if exact else new != 0
+    touched = fixed & chosen
     values[touched] = new[touched]
 
 

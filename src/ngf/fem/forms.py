@@ -104,16 +104,24 @@ def incompressibility(u, q):
 
 
 def fluidity(law: ScaledLaw, u, P, G, phi, region=None):
-    """``int A^2 grad G.grad phi + |mu - mu_s| (G - g_loc/W) phi dx``; zero flux is natural."""
+    """``int A^2 grad G.grad phi + |mu - mu_s| (G - g_loc/W) phi dx``; zero flux is natural.
+
+    ``mu = gamma_dot(u)/G``, the steady flow rule's stress ratio (:func:`fluidity_balance`).
+    """
+    return fluidity_balance(law, law.stress_ratio(u, G), P, G, phi, dx(definedon=region))
+
+
+def fluidity_balance(law: ScaledLaw, mu, P, G, phi, measure):
+    """The fluidity equation for a given stress ratio ``mu``: the steady flow rule's
+    (:func:`fluidity`) or the stored stress's of a time step (:mod:`ngf.fem.evp`)."""
     mat, width = law.material, law.regularization.smoothing
-    mu = law.stress_ratio(u, G)
     excess = mu - mat.mu_s
     source = model.smoothed_fluidity_source(mu, law.effective_pressure(P), width, mat)
     return (
         mat.A**2 * InnerProduct(grad(G), grad(phi))
         + model.smooth_abs(excess, width) * G * phi
         - source / law.speed_scale * phi
-    ) * dx(definedon=region)
+    ) * measure
 
 
 def rigid_fluidity(law: ScaledLaw, G, phi, region):

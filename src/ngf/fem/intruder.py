@@ -62,7 +62,7 @@ class IntruderProblem:
             VectorH1(m, order=2, dirichlet="inner|outer", definedon=granular)
             * H1(m, order=1, definedon=granular)
             * H1(m, order=2)
-            * NumberSpace(m, definedon=m.Boundaries("outer"))
+            * NumberSpace(m)  # steady: the pressure level's multiplier; time-stepped: the ring (ngf.fem.transient)
             * H1(m, order=1, definedon=m.Boundaries("intruder"))
             * NumberSpace(m, definedon=m.Boundaries("intruder"))
         )
@@ -105,11 +105,10 @@ class IntruderProblem:
     def residual_form(self, pseudo_time: bool = False, frozen=None):
         """The steady residual; with ``frozen`` (a fluidity GridFunction) the linear start
         problem instead: Stokes with the viscosity ``1/G_eff`` of ``frozen``, ``G = frozen``."""
-        from ngsolve import BilinearForm, ds, specialcf
+        from ngsolve import BilinearForm
 
         law = self.law()
         (u, P, G, lp, lam, Vs), (w, q, phi, np_, kappa, zeta) = self.space.TnT()
-        n = specialcf.normal(2)  # points into the granular material on the intruder
         a = BilinearForm(self.space)
         if frozen is not None:
             a += forms.frozen_momentum(law, u, P, frozen, w) + forms.incompressibility(u, q)
@@ -122,13 +121,24 @@ class IntruderProblem:
         if pseudo_time:
             a += forms.pseudo_time(G, self.old_fluidity, phi, self.inverse_step)
         a += forms.pressure_level(P, q, lp, np_, self.outer_length)
-        a += forms.frictionless_contact(u, w, lam, kappa, n, Vs, self.load_direction)
-        a += forms.surface_friction(u, w, n, Vs, self.load_direction, self.friction)
+        for term in self.boundary_terms(u, w, *self.space.TnT()):
+            a += term
+        return a
+
+    def boundary_terms(self, u, w, trial, test) -> list:
+        """The intruder's terms for velocity ``u`` and test ``w``: frictionless contact, Navier
+        friction and the control equation (speed or force), shared by the steady residual and
+        the time-stepped one (:mod:`ngf.fem.transient`, where ``u`` carries the ring's motion)."""
+        from ngsolve import ds, specialcf
+
+        (*_, lam, Vs), (*_, kappa, zeta) = trial, test
+        n = specialcf.normal(2)  # points into the granular material on the intruder
         applied = self.applied_force_density(u, lam, Vs)
         c = self.force_control
-        a += (c * (applied - self.target_force / self.intruder_length)
-              + (1 - c) * (Vs - self.target_speed) / self.intruder_length) * zeta * ds("intruder")
-        return a
+        control = (c * (applied - self.target_force / self.intruder_length)
+                   + (1 - c) * (Vs - self.target_speed) / self.intruder_length) * zeta * ds("intruder")
+        return [forms.frictionless_contact(u, w, lam, kappa, n, Vs, self.load_direction),
+                forms.surface_friction(u, w, n, Vs, self.load_direction, self.friction), control]
 
     def applied_force_density(self, u, lam, Vs):
         """Force per length on the intruder along ``e_F`` balancing the material's traction:
@@ -497,6 +507,14 @@ class IntruderProblem:
 
     # --- outputs ----------------------------------------------------------------------------
 
+    def force(self) -> float:
+        """``F/(P_a D)`` along the load direction: the constraint force ``-int lam (n.e_F) ds``."""
+        from ngsolve import Integrate
+
+        st = self.state
+        applied = self.applied_force_density(st.components[U], st.components[LAM_C], st.components[SPEED])
+        return Integrate(applied, self.mesh, definedon=self.mesh.Boundaries("intruder")) / self.run.geometry.diameter
+
     def forces(self) -> dict[str, float]:
         """Applied force along the load direction, ``F/(P_a D)``, computed three ways.
 
@@ -509,8 +527,6 @@ class IntruderProblem:
         D, m, st = self.run.geometry.diameter, self.mesh, self.state
         n, e = specialcf.normal(2), self.load_direction
         gamma = m.Boundaries("intruder")
-        applied = self.applied_force_density(st.components[U], st.components[LAM_C], st.components[SPEED])
-        f_mult = Integrate(applied, m, definedon=gamma)
         law = self.law()
         (u, P, G, *_), (w, q, *_) = self.space.TnT()
         a = BilinearForm(self.space)
@@ -521,7 +537,7 @@ class IntruderProblem:
         lift.components[U].Set(e, BND, definedon=gamma)
         f_res = float(np.dot(res.FV().NumPy(), lift.vec.FV().NumPy()))
         f_trac = self._traction_force(law)
-        return {"multiplier": f_mult / D, "residual": f_res / D, "traction": f_trac / D}
+        return {"multiplier": self.force(), "residual": f_res / D, "traction": f_trac / D}
 
     def _traction_force(self, law, points: int = 1440) -> float:
         """``-int (sigma n).e_F ds`` by the trapezoid rule on the circle, fields evaluated

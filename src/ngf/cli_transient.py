@@ -1,0 +1,103 @@
+"""``ngf transient annular|intruder``: the time-stepped route on the command line (thin:
+parses, calls :mod:`ngf.transient_api`, prints). Exit codes as for every ``ngf`` command."""
+
+from __future__ import annotations
+
+from .errors import InputError
+
+INTERIORS = {"hole": "neumann", "filled": "filled"}  # --intruder-interior -> the steady variants
+NOT_YET = {"material": "the disc meshed as granular material behind the ring is not implemented yet",
+           "q1": "the Q1/P0 (mean-dilatation) element is not implemented yet; p2 is the mixed P2/P1 element"}
+
+
+def add_parser(sub, output_args, intruder_common) -> None:
+    t = sub.add_parser("transient", help="time-stepped elasto-viscoplastic route (the paper's): annular or intruder")
+    kinds = t.add_subparsers(dest="transient_kind", required=True)
+    a = kinds.add_parser("annular", help="annular shear from rest: the wall starts at t = 0")
+    a.add_argument("--wall-speed", type=float, default=1e-5, help="Omega R_i sqrt(rho_s/P_a), in (0, 1]")
+    a.add_argument("--duration", type=float, default=None, help="t sqrt(P_a/rho_s)/d (default 1e3/wall speed)")
+    a.add_argument("--mesh", default="default", help="mesh preset: coarse, default, fine")
+    _material_cell(a)
+    _stepping(a)
+    output_args(a)
+    i = kinds.add_parser("intruder", help="drag (--speed) or the creep protocol (--force, --hold, then the wall)")
+    ctl = i.add_mutually_exclusive_group(required=True)
+    ctl.add_argument("--speed", type=float, help="V sqrt(rho_s/P_a), > 0: drag with the wall at rest")
+    ctl.add_argument("--force", type=float, help="F/(P_a D), > 0: creep, the wall turning after the hold")
+    i.add_argument("--travel", type=float, default=1e-2, help="largest travel S t [d]: the intruder's in drag, the wall's in creep")
+    i.add_argument("--hold", type=float, default=0.0, help="creep: time the force is held with the wall at rest")
+    i.add_argument("--intruder-interior", choices=("hole", "filled", "material"), default="filled",
+                   help="the disc: a hole (zero fluidity flux), filled (rigid, fluidity solved inside; default)")
+    _material_cell(i)
+    _stepping(i)
+    intruder_common(i, fluidity_flag=False)
+
+
+def _material_cell(p) -> None:
+    p.add_argument("--A", type=float, default=None, help="nonlocal amplitude (default 1.8)")
+    p.add_argument("--mu-s", type=float, default=None, help="static yield stress ratio (default 0.3819)")
+    p.add_argument("--b", type=float, default=None, help="local rate sensitivity (default 0.9377)")
+    p.add_argument("--inner-radius", type=float, default=None, help="R_i/d (default 60)")
+    p.add_argument("--outer-radius", type=float, default=None, help="R_o/d (default 180)")
+
+
+def _stepping(p) -> None:
+    p.add_argument("--shear-modulus", type=float, default=None, help="G/P_a (default 5e4)")
+    p.add_argument("--bulk-modulus", type=float, default=None, help="K/P_a (default 2e5)")
+    p.add_argument("--initial-state", choices=("uniform", "compressed"), default="uniform",
+                   help="uniform P_a at rest, or P_a applied elastically to a stress-free bed (the decks' compress step)")
+    p.add_argument("--element", choices=("p2", "q1"), default="p2", help="p2: mixed P2/P1 + P2 fluidity")
+    p.add_argument("--first-step", type=float, default=None, help="first step, travel S dt [d] (default 1e-7)")
+    p.add_argument("--step-tolerance", type=float, default=None, help="local error per step (default 1e-2)")
+    p.add_argument("--steady-tolerance", type=float, default=None,
+                   help="stop when steady to this over the last doubling of time (default 1e-4; 0: run it all)")
+
+
+def _given(**kw) -> dict:
+    return {k: v for k, v in kw.items() if v is not None}
+
+
+def _refuse_missing(args) -> None:
+    for flag, value in (("--element", args.element), ("--intruder-interior", getattr(args, "intruder_interior", None))):
+        if value in NOT_YET:
+            raise InputError(flag, value, NOT_YET[value])
+
+
+def _sections(args) -> dict:
+    steady = args.steady_tolerance
+    stepping = _given(shear_modulus=args.shear_modulus, bulk_modulus=args.bulk_modulus, initial_state=args.initial_state,
+                      first_step=args.first_step, step_tolerance=args.step_tolerance)
+    if steady is not None:
+        stepping["steady_tolerance"] = steady or None
+    return {"stepping": stepping}
+
+
+def _cell_sections(args) -> dict:
+    return {"material": _given(A=args.A, mu_s=args.mu_s, b=args.b),
+            "geometry": _given(inner_radius=args.inner_radius, outer_radius=args.outer_radius)}
+
+
+def command(args, api, solve_and_write, output_dir, intruder_sections) -> int:
+    from . import transient_api as ta
+
+    _refuse_missing(args)
+    if args.transient_kind == "annular":
+        cell = _cell_sections(args)
+        annular = api.annular_run(args.wall_speed, cell["material"].pop("A", 1.8), 2, args.mesh, **cell,
+                                  solver={"progress": not args.quiet})
+        duration = args.duration if args.duration is not None else 1e3 / args.wall_speed
+        run = ta.transient_annular_run(annular, duration=duration, **_sections(args))
+        out = output_dir(args, "out/transient-annular")
+        return solve_and_write(args, ta.run_transient, run, out,
+                               lambda d: f"mu_w = {d['stress_ratio_wall']:.6f} after {d['steps']} steps")
+    sections = intruder_sections(args)
+    cell = _cell_sections(args)
+    sections["material"] = cell["material"]
+    sections["geometry"] = {**sections.get("geometry", {}), **cell["geometry"]}
+    sections["intruder_fluidity"] = INTERIORS[args.intruder_interior]
+    intruder = api.intruder_run(args.L, args.speed, args.force, args.wall_speed, args.mesh, **sections)
+    run = ta.transient_intruder_run(intruder, travel=args.travel, hold=args.hold, **_sections(args))
+    out = output_dir(args, "out/transient-intruder")
+    return solve_and_write(args, ta.run_transient, run, out,
+                           lambda d: f"F/(P_a D) = {d['force_over_PaD']:.4f}, intruder speed {d['intruder_speed']:.4g} "
+                                     f"after {d['steps']} steps")

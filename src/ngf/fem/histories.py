@@ -1,0 +1,174 @@
+"""Loading histories of the time-stepped route (SPEC §7): what the paper's runs did.
+
+* annular start-up: the inner wall starts at ``t = 0`` and turns until the wall stress is
+  steady;
+* drag: the intruder moves at ``V`` from ``t = 0``, the wall at rest, until the force is
+  steady (or a travel limit);
+* creep: the force ``F`` is applied with the wall at rest and held (the paper: "the intruder
+  does not creep, and the granular fluidity is zero everywhere"), then the wall starts and
+  the run goes on until the intruder speed is steady.
+
+Each starts from the uniform state or the decks' elastic "compress" step
+(:meth:`~ngf.fem.transient.TimeStepper.compressed_start`). Each phase is one call of
+:meth:`~ngf.fem.transient.TimeStepper.advance`; rows of the history carry their phase.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..config import TransientAnnularRun, TransientIntruderRun
+from .transient import P_, RING, U, AnnulusCell, StepControl, TimeStepper
+
+
+@dataclass
+class Outcome:
+    """A finished history: the cell, its stepper, how each phase ended, and snapshots."""
+
+    cell: object
+    stepper: TimeStepper
+    phases: dict = field(default_factory=dict)  # name -> {"ended": "steady"|"time", "time": t, ...}
+    start: dict = field(default_factory=dict)  # what the initial state was (compressed: its stress ratios)
+    snapshots: list = field(default_factory=list)  # (time, state vector copy) for the field series
+
+
+def make_stepper(cell, run, log) -> TimeStepper:
+    s = run.stepping
+    control = StepControl(first_step=s.first_step, max_step=s.max_step, tolerance=s.step_tolerance)
+    return TimeStepper(cell, s.shear_modulus, s.bulk_modulus, control, log=log)
+
+
+def start(stepper: TimeStepper, initial_state: str, hold_intruder=None) -> dict:
+    """Put the stepper at ``t = 0``: uniform, or compressed (the intruder held still by
+    ``hold_intruder()`` during the compress step, a context manager). Returns a summary."""
+    if initial_state == "uniform":
+        stepper.uniform_start()
+        return {"initial_state": "uniform"}
+    from contextlib import nullcontext
+
+    with hold_intruder() if hold_intruder else nullcontext():
+        rec = stepper.compressed_start()
+    st = stepper.cell.state  # the compress step's velocity is a displacement rate: not a start for the next
+    for i in (U, RING):
+        st.components[i].vec[:] = 0.0
+    mu = stepper.stress_ratio_field().vec.FV().NumPy()
+    pressure = st.components[P_].vec.FV().NumPy()
+    stepper.time = 0.0
+    return {"initial_state": "compressed", "compress_newton_iterations": rec.iterations,
+            "compressed_stress_ratio_max": float(mu.max()), "compressed_stress_ratio_mean": float(mu.mean()),
+            "compressed_pressure_range": [float(pressure.min()), float(pressure.max())]}
+
+
+class _Snapshots:
+    """Field snapshots at roughly every factor ``ratio`` in time (and at phase ends)."""
+
+    def __init__(self, outcome: Outcome, ratio: float = 10.0):
+        self.outcome, self.ratio, self.next = outcome, ratio, 0.0
+
+    def __call__(self, stepper: TimeStepper, force: bool = False) -> None:
+        if force or stepper.time >= self.next:
+            self.outcome.snapshots.append((stepper.time, stepper.snapshot()))
+            self.next = max(stepper.time * self.ratio, self.next)
+
+
+def annular_history(run: TransientAnnularRun, log=print, on_step=None) -> Outcome:
+    """The annulus from rest: the inner wall turns from ``t = 0`` for ``run.duration``."""
+    cell = AnnulusCell(run.annular, log=log)
+    stepper = make_stepper(cell, run, log)
+    out = Outcome(cell, stepper, start=start(stepper, run.stepping.initial_state))
+    cell.set_wall_velocity(run.annular.wall_speed)
+    snap = _Snapshots(out)
+
+    def monitor():
+        return {"phase": "shear", "stress_ratio_wall": stepper.wall_stress_ratio(), "max_fluidity": stepper.max_fluidity()}
+
+    ended = stepper.advance(run.duration, monitor, "stress_ratio_wall", run.stepping.steady_tolerance,
+                            on_step=_both(snap, on_step))
+    snap(stepper, force=True)
+    out.phases["shear"] = {"ended": ended, "time": stepper.time}
+    return out
+
+
+def _both(*hooks):
+    hooks = [h for h in hooks if h is not None]
+    return lambda stepper: [h(stepper) for h in hooks]
+
+
+class IntruderMonitor:
+    """One history row of an intruder run; integrates the intruder's travel along the load."""
+
+    def __init__(self, problem, stepper: TimeStepper):
+        self.pb, self.stepper, self.travel, self.last_time, self.phase = problem, stepper, 0.0, 0.0, ""
+
+    def __call__(self) -> dict:
+        pb, st = self.pb, self.stepper
+        speed = pb.intruder_speed()  # along the wall's motion
+        self.travel += -speed * (st.time - self.last_time)  # backward Euler: the step's end speed
+        self.last_time = st.time
+        return {"phase": self.phase, "travel_over_d": self.travel, "force_over_PaD": pb.force(),
+                "intruder_speed": speed, "fluidity_at_intruder": pb.fluidity_at_intruder(),
+                "stress_ratio_wall": st.wall_stress_ratio(), "max_fluidity": st.max_fluidity()}
+
+
+def intruder_history(run: TransientIntruderRun, log=print, on_step=None) -> Outcome:
+    """Drag (speed given) or the creep protocol (force given); see the module docstring."""
+    from .intruder import IntruderProblem
+
+    r = run.intruder
+    drag = r.speed is not None
+    scale = r.speed if drag else r.wall_speed
+    pb = IntruderProblem(r, speed_scale=scale, log=log)
+    stepper = make_stepper(pb, run, log)
+    out = Outcome(pb, stepper)
+    out.start = start(stepper, run.stepping.initial_state, hold_intruder=lambda: _held(pb))
+    monitor, snap = IntruderMonitor(pb, stepper), _Snapshots(out)
+    hooks = _both(snap, on_step)
+    tol = run.stepping.steady_tolerance
+    if drag:
+        pb.set_speed(r.speed)
+        pb.state.components[-1].vec[:] = pb.target_speed.Get()
+        monitor.phase = "drag"
+        ended = stepper.advance(run.travel / scale, monitor, "force_over_PaD", tol, on_step=hooks)
+        out.phases["drag"] = {"ended": ended, "time": stepper.time}
+    else:
+        pb.set_force(r.force)
+        if run.hold > 0:
+            monitor.phase = "hold"
+            stepper.advance(run.hold, monitor, "travel_over_d", None, on_step=hooks)
+            out.phases["hold"] = _hold_summary(stepper, monitor)
+            snap(stepper, force=True)
+        pb.set_wall_velocity()
+        monitor.phase = "creep"
+        ended = stepper.advance(stepper.time + run.travel / scale, monitor, "intruder_speed", tol, on_step=hooks)
+        out.phases["creep"] = {"ended": ended, "time": stepper.time}
+    snap(stepper, force=True)
+    return out
+
+
+def _hold_summary(stepper: TimeStepper, monitor: IntruderMonitor) -> dict:
+    """The hold's check: how far the intruder went and the largest fluidity at its end."""
+    rows = [row for row in stepper.history.rows if row["phase"] == "hold"]
+    return {"ended": "time", "time": stepper.time, "travel_over_d": monitor.travel,
+            "intruder_speed": rows[-1]["intruder_speed"] if rows else None,
+            "max_fluidity": stepper.max_fluidity()}
+
+
+class _held:
+    """Speed control at zero for the compress step (the intruder held still), then restored."""
+
+    def __init__(self, problem):
+        self.pb = problem
+
+    def __enter__(self):
+        pb = self.pb
+        self.saved = (pb.force_control.Get(), pb.target_speed.Get(), pb.target_force.Get())
+        pb.force_control.Set(0.0)
+        pb.target_speed.Set(0.0)
+
+    def __exit__(self, *exc):
+        c, v, f = self.saved
+        self.pb.force_control.Set(c)
+        self.pb.target_speed.Set(v)
+        self.pb.target_force.Set(f)
+        return False
+
