@@ -277,13 +277,17 @@ def run_intruder(run, log=_stderr) -> Result:
 FORCE_CONTROL_CHECK_SPEED = 1e-4  # where F depends clearly on V (the inverse map is conditioned)
 
 
-def drag_curve(run, speeds, log=_stderr, on_point=None, checks: bool = False) -> list[Result]:
+def drag_curve(run, speeds, log=_stderr, on_point=None, checks: bool = False, checkpoint=None) -> list[Result]:
     """Fig. 2: the drag force at each of ``speeds`` (descending order is walked in one chain).
 
     With ``checks``, results carry ``"checks"``: at the slowest speed the regularization
     sensitivity (floors and widths x0.5, x2) and the rough-intruder bracket; at
     ``FORCE_CONTROL_CHECK_SPEED`` (if in ``speeds``) force control started from the previous
     speed of the chain. Each check restores the converged state before the chain goes on.
+
+    ``checkpoint`` (a :class:`ngf.checkpoint.Checkpointer`): the state is saved after each
+    point's ``on_point``; a chain that finds a checkpoint of its configuration goes on from
+    there (the same sequence of solves: the points before it are not recomputed or returned).
     """
     from .fem import drag_checks
     from .fem.intruder import walk_speed
@@ -291,9 +295,13 @@ def drag_curve(run, speeds, log=_stderr, on_point=None, checks: bool = False) ->
     speeds = sorted(speeds, reverse=True)
     first = run.model_copy(update={"speed": speeds[0]})
     t0 = time.perf_counter()
-    pb = _intruder_problem(first, log)
+    pb, meta = resume_problem(checkpoint, log)
+    done = -1 if pb is None else meta["position"]
+    pb = pb or _intruder_problem(first, log)
     results, previous = [], None
-    for v in speeds:
+    for i, v in enumerate(speeds):
+        if i <= done:
+            continue
         if v != speeds[0]:
             previous = (pb.state.vec.CreateVector(), pb.speed_scale)
             previous[0].data = pb.state.vec
@@ -312,10 +320,46 @@ def drag_curve(run, speeds, log=_stderr, on_point=None, checks: bool = False) ->
         results.append(res)
         if on_point is not None:
             on_point(res)
+        save_problem(checkpoint, pb, i)
     return results
 
 
-def creep_curve(run, forces=(), wall_speeds=(), log=_stderr, on_point=None, speed_walk_above=None) -> list[Result]:
+def save_problem(checkpoint, pb, position: int, base: tuple | None = None) -> None:
+    """Checkpoint a converged problem after point ``position`` of its chain (and the state a
+    family's next ladder starts from, ``base``: a :meth:`snapshot`)."""
+    if checkpoint is None:
+        return
+    vectors, settings = pb.snapshot()
+    meta = {"position": position, "problem": settings}
+    if base is not None:
+        vectors = {**vectors, **{f"base.{k}": v for k, v in base[0].items()}}
+        meta["base"] = base[1]
+    checkpoint.save(vectors, meta, force=True)
+
+
+def resume_problem(checkpoint, log):
+    """``(problem, meta)`` at the checkpoint's state, or ``(None, None)`` without a usable one
+    (none saved, another configuration, or a state of another mesh size)."""
+    from .fem.intruder import IntruderProblem
+    from .config import IntruderRun
+
+    found = None if checkpoint is None else checkpoint.load()
+    if found is None:
+        return None, None
+    settings = found.meta["problem"]
+    pb = IntruderProblem(IntruderRun.model_validate(settings["run"]), speed_scale=settings["speed_scale"], log=log)
+    if found.state.size != pb.space.ndof:
+        log(f"checkpoint {checkpoint.path} ignored: {found.state.size} unknowns, the mesh has {pb.space.ndof}")
+        return None, None
+    pb.restore(found.vectors, settings)
+    meta = dict(found.meta)
+    if "base" in meta:
+        meta["base"] = ({k[5:]: v for k, v in found.vectors.items() if k.startswith("base.")}, meta["base"])
+    return pb, meta
+
+
+def creep_curve(run, forces=(), wall_speeds=(), log=_stderr, on_point=None, speed_walk_above=None,
+                checkpoint=None) -> list[Result]:
     """Creep ladders (``Omega > 0``, force control) from one cold solve at ``run.force``,
     ``run.wall_speed`` (the base state), one Result per point.
 
@@ -326,6 +370,9 @@ def creep_curve(run, forces=(), wall_speeds=(), log=_stderr, on_point=None, spee
     with ``ladder`` = ``"force"``, ``"wall_speed"`` or ``"base"``. Forces above
     ``speed_walk_above`` (near and above ``F_c``, where the creep speed changes by decades
     per step) are reached by walking the speed (:func:`~ngf.fem.intruder.walk_force_by_speed`).
+
+    ``checkpoint``: as for :func:`drag_curve`; it holds the last point's state and the base
+    state (each side starts there), so a resumed family repeats no solve.
     """
     from .fem.drag_checks import trial
     from .fem.intruder import walk_force, walk_force_by_speed, walk_wall_speed
@@ -335,25 +382,41 @@ def creep_curve(run, forces=(), wall_speeds=(), log=_stderr, on_point=None, spee
         return (walk_force_by_speed if stiff else walk_force)(pb, f)
 
     t0 = time.perf_counter()
-    pb = _intruder_problem(run, log)
+    pb, meta = resume_problem(checkpoint, log)
     results = []
 
-    def emit(ladder):
+    def emit(ladder, position):
         res = intruder_result(pb)
         res.data["timings"]["total"] = time.perf_counter() - t0
         results.append(res)
         if on_point is not None:
             on_point(res, ladder)
+        save_problem(checkpoint, pb, position, base)
 
-    emit("base")
+    if pb is None:
+        pb, done = _intruder_problem(run, log), 0
+        base = pb.snapshot()
+        emit("base", 0)
+    else:  # at the base state, with the work record of the checkpoint's point
+        done, base, last, record = meta["position"], meta["base"], pb.snapshot(), pb.record
+        pb.restore(*base)
+        pb.record = record
+    position = 0
     for key, values, walk in (("force", forces, to_force), ("wall_speed", wall_speeds, walk_wall_speed)):
-        base = getattr(run, key)
-        for side in (sorted(v for v in values if v < base)[::-1], sorted(v for v in values if v > base)):
+        centre = getattr(run, key)
+        for side in (sorted(v for v in values if v < centre)[::-1], sorted(v for v in values if v > centre)):
+            first, position = position + 1, position + len(side)
+            if position <= done:
+                continue  # this side was finished before the checkpoint
             with trial(pb):
-                for v in side:
+                if first <= done:
+                    pb.restore(*last)  # the checkpoint is inside this side
+                for j, v in enumerate(side, start=first):
+                    if j <= done:
+                        continue
                     walk(pb, v)
                     pb.run = pb.run.model_copy(update={key: v})
-                    emit(key)
+                    emit(key, j)
     return results
 
 

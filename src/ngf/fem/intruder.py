@@ -495,6 +495,46 @@ class IntruderProblem:
             max_stress_ratio = self.extremes()["max_stress_ratio"]
         return bool(max_stress_ratio >= 0.98 * self.regularization.stress_ratio_cap)
 
+    # --- checkpoints (ngf.checkpoint) ------------------------------------------------------
+
+    PARAMETERS = ("inverse_step", "pressure_coupling", "friction", "force_control", "target_force", "target_speed")
+
+    def snapshot(self) -> tuple[dict, dict]:
+        """The converged state as plain data: ``(vectors, settings)``.
+
+        Everything the next continuation step reads: the state (and the state at the base
+        stress-ratio cap the next speed walk starts from, :meth:`restore_capped`), the run,
+        scale, regularization in use, the control parameters and the work record so far.
+        :meth:`restore` on a problem built from the same run resumes the same path.
+        """
+        from dataclasses import asdict
+
+        vectors = {"state": self.state.vec.FV().NumPy().copy()}
+        settings = {"run": self.run.model_dump(mode="json"), "speed_scale": self.speed_scale,
+                    "regularization": self.regularization.model_dump(mode="json"),
+                    "parameters": {n: getattr(self, n).Get() for n in self.PARAMETERS},
+                    "record": asdict(self.record), "capped_regularization": None}
+        capped = getattr(self, "_capped", None)
+        if capped is not None:
+            vectors["capped"] = capped[0].FV().NumPy().copy()
+            settings["capped_regularization"] = capped[1].model_dump(mode="json")
+        return vectors, settings
+
+    def restore(self, vectors: dict, settings: dict) -> None:
+        """Put the problem in the state of a :meth:`snapshot` (of a problem of this mesh)."""
+        Reg = type(self.regularization)
+        self.run = IntruderRun.model_validate(settings["run"])
+        self.speed_scale, self._forms = settings["speed_scale"], {}
+        self.regularization = Reg.model_validate(settings["regularization"])
+        for name, value in settings["parameters"].items():
+            getattr(self, name).Set(value)
+        self.record = NewtonRecord(**settings["record"])
+        self.state.vec.FV().NumPy()[:] = vectors["state"]
+        self._capped = None
+        if settings.get("capped_regularization") is not None:
+            self._capped = (self.state.vec.CreateVector(), Reg.model_validate(settings["capped_regularization"]))
+            self._capped[0].FV().NumPy()[:] = vectors["capped"]
+
     # --- outputs ----------------------------------------------------------------------------
 
     def forces(self) -> dict[str, float]:

@@ -18,6 +18,7 @@ import numpy as np
 from .. import plots
 from ..api import creep_curve
 from ..results import atomic_write_text, write_profile_csv
+from .drag import study_checkpoint
 
 PAPER_CREEP_SLOPE = 1.3e-3  # V_c/(Omega R_i) at F/F_c = 0.75, L/d = 24 (Fig. 3)
 RATE_INDEPENDENT_WALL_SPEED = 1e-4  # the slope is fitted on wall speeds up to this
@@ -29,10 +30,11 @@ def point_dir(out: Path, force: float, wall_speed: float) -> Path:
 
 
 def creep_study(run, out: str | Path, forces=(), wall_speeds=(), critical_force=None, log=print,
-                on_saved=None) -> dict:
+                on_saved=None, restart: bool = False) -> dict:
     """One creep family from the base state ``(run.force, run.wall_speed)``: the force ladder
     (Fig. 4) and the wall-speed ladder (Fig. 3); see :func:`ngf.api.creep_curve`.
-    ``on_saved(result, path)`` is called for each point once it is on disk."""
+    ``on_saved(result, path)`` is called for each point once it is on disk. Checkpointed
+    after each point as :func:`ngf.studies.drag.drag_study` (``restart``: ignore it)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
 
@@ -46,8 +48,14 @@ def creep_study(run, out: str | Path, forces=(), wall_speeds=(), critical_force=
             f"V_c = {res['intruder_speed']:.4g}")
 
     stiff = None if critical_force is None else SPEED_WALK_ABOVE * critical_force
-    creep_curve(run, forces=forces, wall_speeds=wall_speeds, log=log, on_point=save, speed_walk_above=stiff)
-    return summarize(out, run.force, run.wall_speed, forces, wall_speeds)
+    config = {"study": "creep", "run": run.model_dump(mode="json"), "forces": list(forces),
+              "wall_speeds": list(wall_speeds), "critical_force": critical_force}
+    ck = study_checkpoint(out, config, log, restart)
+    creep_curve(run, forces=forces, wall_speeds=wall_speeds, log=log, on_point=save, speed_walk_above=stiff,
+                checkpoint=ck)
+    summary = summarize(out, run.force, run.wall_speed, forces, wall_speeds)
+    ck.clear()
+    return summary
 
 
 def creep_slope(wall_speed, creep_speed, largest=RATE_INDEPENDENT_WALL_SPEED) -> float | None:

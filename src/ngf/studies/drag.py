@@ -25,11 +25,14 @@ def point_dir(out: Path, speed: float) -> Path:
     return out / f"V={speed:.3g}"
 
 
-def drag_study(run, out: str | Path, speeds=None, log=print, checks: bool = True, on_saved=None) -> dict:
+def drag_study(run, out: str | Path, speeds=None, log=print, checks: bool = True, on_saved=None,
+               restart: bool = False) -> dict:
     """Run the drag chain for ``run`` (its geometry, mesh, variant) and write the figure.
 
     ``checks``: see :func:`ngf.api.drag_curve`; their outcome is in ``summary.json``.
-    ``on_saved(result, path)`` is called for each point once it is on disk.
+    ``on_saved(result, path)`` is called for each point once it is on disk. The chain is
+    checkpointed in ``DIR/checkpoint/`` after each point: a killed study run again goes on
+    from its last point (``restart``: from the cold start); the checkpoint is removed at the end.
     """
     out = Path(out)
     speeds = sorted(speeds or DEFAULT_SPEEDS, reverse=True)
@@ -41,8 +44,22 @@ def drag_study(run, out: str | Path, speeds=None, log=print, checks: bool = True
             on_saved(res, path)
         log(f"drag: V = {abs(res['intruder_speed']):.3g}, F/(P_a D) = {res['force_over_PaD']:.4f}")
 
-    drag_curve(run, speeds, log=log, on_point=save, checks=checks)
-    return summarize(out, speeds, run.geometry.distance)
+    ck = study_checkpoint(out, {"study": "drag", "run": run.model_dump(mode="json"), "speeds": speeds,
+                                "checks": checks}, log, restart)
+    drag_curve(run, speeds, log=log, on_point=save, checks=checks, checkpoint=ck)
+    summary = summarize(out, speeds, run.geometry.distance)
+    ck.clear()
+    return summary
+
+
+def study_checkpoint(out: Path, config: dict, log, restart: bool):
+    """The checkpoint of the study in ``out`` (``out/checkpoint``), removed first on ``restart``."""
+    from ..checkpoint import Checkpointer, config_hash
+
+    ck = Checkpointer(out / "checkpoint", config_hash(config), log=log)
+    if restart and ck.clear():
+        log(f"{ck.path}: removed (--restart)")
+    return ck
 
 
 def insets(out: Path, speeds=(1e-7, 1e-3)) -> dict:
