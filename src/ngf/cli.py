@@ -20,7 +20,7 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from . import __version__, api, config  # noqa: E402
-from .errors import ConvergenceError, InputError  # noqa: E402
+from .errors import ConvergenceError, InputError, is_storage_fault  # noqa: E402
 
 
 def _annular_parser(sub) -> None:
@@ -128,7 +128,7 @@ def _cmd_creep_curve(args) -> int:
         kw = {"forces": forces}
     out = _output_dir(args, "out/creep-curve")
     log = _progress_log(args)
-    print(json.dumps(creep_study(run, out, critical_force=fc, log=log, **kw), indent=1))
+    print(json.dumps(creep_study(run, out, critical_force=fc, log=log, restart=args.restart, **kw), indent=1))
     return 0
 
 
@@ -153,7 +153,7 @@ def _cmd_drag_curve(args) -> int:
         config.sweep_runs(run, "speed", args.speeds)
     out = _output_dir(args, "out/drag-curve")
     log = _progress_log(args)
-    summary = drag_study(run, out, speeds=args.speeds, log=log, checks=not args.no_checks)
+    summary = drag_study(run, out, speeds=args.speeds, log=log, checks=not args.no_checks, restart=args.restart)
     print(json.dumps(summary, indent=1))
     return 0
 
@@ -162,6 +162,11 @@ def _output_args(p) -> None:
     p.add_argument("--out", default=None, help="output directory")
     p.add_argument("--overwrite", action="store_true", help="replace results already in --out")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+def _restart_arg(p) -> None:
+    p.add_argument("--restart", action="store_true",
+                   help="ignore the checkpoint of a killed run (DIR/checkpoint/): start the chain from its cold solve")
 
 
 def _progress_log(args):
@@ -206,7 +211,7 @@ def _cmd_reproduce(args) -> int:
     from .studies.reproduce import reproduce
 
     out = Path(args.out or "out/reproduce")
-    engine = {"progress": not args.quiet, "retry_failed": args.retry_failed}
+    engine = {"progress": not args.quiet, "retry_failed": args.retry_failed, "restart": args.restart}
     if args.workers is not None and args.workers < 1:
         raise InputError("--workers", args.workers, "an integer >= 1")
     if args.serial or args.workers is not None or args.scheduler:
@@ -244,9 +249,9 @@ def _cmd_config(args) -> int:
 
 def _sweep_parser(sub) -> None:
     s = sub.add_parser("sweep", help="parameter sweep from a TOML spec on Dask; also `sweep status DIR`, "
-                       "`sweep export DIR --csv FILE`")
-    s.add_argument("target", help="SPEC.toml to run, or `status` / `export`")
-    s.add_argument("dir", nargs="?", help="the sweep directory (for status and export)")
+                       "`sweep export DIR --csv FILE`, `sweep rebuild DIR` (a new catalog from the case folders)")
+    s.add_argument("target", help="SPEC.toml to run, or `status` / `export` / `rebuild`")
+    s.add_argument("dir", nargs="?", help="the sweep directory (for status, export and rebuild)")
     s.add_argument("--out", default=None, help="sweep directory (catalog.sqlite, cases/); default out/sweep-<name>")
     where = s.add_mutually_exclusive_group()
     where.add_argument("--serial", action="store_true", help="run in this process, one case after another (debugging)")
@@ -264,6 +269,16 @@ def _cmd_sweep(args) -> int:
     if args.target == "status":
         print(sweep.status_table(_need(args.dir, "DIR", "ngf sweep status DIR")))
         return 0
+    if args.target == "rebuild":
+        from .sweep.repair import rebuild
+
+        found = rebuild(_need(args.dir, "DIR", "ngf sweep rebuild DIR"))
+        c = found["counts"]
+        print(f"rebuilt {found['catalog']}: {c['done']} done, {c['pending']} pending, {c['failed']} failed"
+              + (f"; the old catalog is kept as {found['set_aside']}" if found["set_aside"] else ""))
+        for path in found["unreadable"]:
+            print(f"ngf: warning: {path} is unreadable: its case is run again", file=sys.stderr)
+        return 0
     if args.target == "export":
         n = sweep.export_csv(_need(args.dir, "DIR", "ngf sweep export DIR --csv FILE"),
                              _need(args.csv, "--csv", "ngf sweep export DIR --csv FILE"))
@@ -280,6 +295,9 @@ def _cmd_sweep(args) -> int:
         print(f"ngf: interrupted; the catalog in {out} is consistent, re-run the same command to resume",
               file=sys.stderr)
         return 130
+    if summary["lost"]:
+        print(f"ngf: warning: {len(summary['lost'])} finished cases had no files under {out / 'cases'} any more "
+              "(deleted?): they were run again", file=sys.stderr)
     print(json.dumps(summary, indent=1))
     return 1 if summary["counts"]["failed"] else 0
 
@@ -330,6 +348,8 @@ def build_parser() -> argparse.ArgumentParser:
     dc.add_argument("--speeds", type=float, nargs="+", default=None, help="speeds (default 1e-2 .. 1e-7, two a decade)")
     dc.add_argument("--no-checks", action="store_true",
                     help="skip the checks (regularization x0.5/x2, rough-intruder bracket, force control)")
+    for p in (cc, dc):
+        _restart_arg(p)
     _intruder_common(dc)
     c = sub.add_parser("calibrate", help="fit A to a measured velocity profile (1D solver)")
     c.add_argument("profile", help="CSV with columns (r-R_i)/d, v/(Omega R_i)")
@@ -349,6 +369,7 @@ def build_parser() -> argparse.ArgumentParser:
     where.add_argument("--workers", type=int, default=None, help="LocalCluster workers (full mode: one per core)")
     where.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of a running dask.distributed scheduler")
     r.add_argument("--retry-failed", action="store_true", help="rerun studies whose points are recorded as failed")
+    _restart_arg(r)
     cfg = sub.add_parser("config", help="the run configuration: print its schema, or check a TOML file")
     cfg.add_argument("action", choices=("schema", "check"), help="schema: JSON schema with units and ranges; check: validate FILE")
     cfg.add_argument("file", nargs="?", default=None, help="TOML file with the tables of result.json's config")
@@ -413,8 +434,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         _report(debug, "ngf: interrupted; no partial result written")
         return 130
-    except OSError as exc:  # e.g. an output folder that cannot be written
-        _report(debug, f"ngf: error: {exc}")
+    except OSError as exc:  # e.g. an output folder that cannot be written, a full disk
+        remedy = "; nothing half-written is kept: free space (or fix the permissions) and run the same command " \
+                 "again (a drag chain or creep family goes on from its checkpoint)" if is_storage_fault(exc) else ""
+        _report(debug, f"ngf: error: {exc}{remedy}")
         return 2
 
 

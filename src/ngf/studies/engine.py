@@ -7,9 +7,10 @@ walks), reporting every point as it reaches the disk. Units run in parallel on a
 ``LocalCluster`` (one single-threaded worker per core), on an existing cluster
 (``scheduler``), or in this process (``serial``); ``DIR/catalog.sqlite`` records them.
 
-Resuming: a unit whose points are all done is not run again; a unit with unfinished points is
-rerun from its cold solve (a continuation keeps no state on disk); its finished points are
-rewritten with the same values.
+Resuming: a unit whose points are all done is not run again; a unit with unfinished points
+goes on from its checkpoint (``DIR/cases/<name>/checkpoint/``, the state after its last
+point: :mod:`ngf.checkpoint`), or from its cold solve without one (``engine["restart"]``:
+always); the points it does not recompute are reported from their ``done.json``.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from ..config import IntruderRun, SweepHeader
 from ..errors import ConvergenceError
 from ..results import atomic_write_text
 from ..sweep.catalog import now
-from ..sweep.ladder import finished_record
+from ..sweep.ladder import describe, finished_record
 from ..sweep.runner import run_sweep
 from ..sweep.spec import Case, Ladder, SweepSpec, case_hash, ladder_id
 from . import creep, drag
@@ -69,7 +70,8 @@ def run_units(units: list[Unit], out: Path, engine: dict | None = None, log=prin
         return None
     engine = {"serial": True, **(engine or {})}
     echo = engine.pop("echo", engine["serial"])  # Newton progress on stderr when run in this process
-    spec = SweepSpec(SweepHeader(name="reproduce", kind="intruder"), [_ladder(u, echo) for u in units])
+    restart = engine.pop("restart", False)
+    spec = SweepSpec(SweepHeader(name="reproduce", kind="intruder"), [_ladder(u, echo, restart) for u in units])
     log(f"reproduce: {len(units)} studies ({sum(len(u.points) for u in units)} points) on the sweep engine "
         f"({'this process' if engine['serial'] else engine.get('scheduler') or 'LocalCluster'})")
     summary = run_sweep(spec, out, task=unit_task, **engine)
@@ -119,10 +121,11 @@ def point_hash(unit: Unit, run: IntruderRun) -> str:
     return hashlib.sha256(f"{unit.name}/{case_hash('intruder', run)}".encode()).hexdigest()[:16]
 
 
-def _ladder(unit: Unit, echo: bool) -> Ladder:
+def _ladder(unit: Unit, echo: bool, restart: bool = False) -> Ladder:
     cases = [Case(point_hash(unit, r), "intruder", r, {"point": d}) for d, r in unit.points.items()]
     context = {"name": unit.name, "study": unit.study, "run": unit.run.model_dump(mode="json"),
-               "options": unit.options, "points": {d: c.hash for d, c in zip(unit.points, cases)}, "echo": echo}
+               "options": unit.options, "points": {d: c.hash for d, c in zip(unit.points, cases)}, "echo": echo,
+               "restart": restart}
     return Ladder(ladder_id(cases), unit.name, cases, context)
 
 
@@ -150,11 +153,15 @@ def unit_task(payload: dict, out: str, report=None) -> list[dict]:
             h = points.get(Path(path).relative_to(cases_dir).as_posix())
             if h is None:
                 return
-            rec = finished_record(h, res, path, out, started, time.perf_counter() - t0)
+            rec = {**finished_record(h, res, path, out, started, time.perf_counter() - t0),
+                   "case": describe(payload, cases[h])}
             atomic_write_text(Path(path) / "done.json", json.dumps(rec, indent=1))
             report({"event": "done", "record": rec})
             records.append(rec)
 
+        cases = {c["hash"]: c for c in payload["cases"]}
+        if not ctx.get("restart"):
+            records += _finished_points(cases_dir, points, report)
         try:
             _study(ctx, cases_dir, log, on_saved)
             prune(cases_dir, ctx["name"], points, log)
@@ -169,10 +176,26 @@ def unit_task(payload: dict, out: str, report=None) -> list[dict]:
     return records
 
 
+def _finished_points(cases_dir: Path, points: dict, report) -> list[dict]:
+    """The records of this unit's points already on disk (a resumed unit does not recompute
+    the points before its checkpoint), reported as done."""
+    found = []
+    for d, h in points.items():
+        try:
+            rec = json.loads((cases_dir / d / "done.json").read_text())
+        except (OSError, ValueError):
+            continue
+        if rec.get("case_hash") == h:
+            report({"event": "done", "record": rec})
+            found.append(rec)
+    return found
+
+
 def _study(ctx: dict, cases_dir: Path, log, on_saved) -> None:
     run, opts, where = IntruderRun.model_validate(ctx["run"]), ctx["options"], cases_dir / ctx["name"]
+    restart = ctx.get("restart", False)
     if ctx["study"] == "drag":
-        drag.drag_study(run, where, opts["speeds"], log, checks=opts["checks"], on_saved=on_saved)
+        drag.drag_study(run, where, opts["speeds"], log, checks=opts["checks"], on_saved=on_saved, restart=restart)
     else:
         creep.creep_study(run, where, opts["forces"], opts["wall_speeds"], opts["critical_force"], log,
-                          on_saved=on_saved)
+                          on_saved=on_saved, restart=restart)

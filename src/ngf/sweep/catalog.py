@@ -4,20 +4,35 @@ Only the client process writes (workers return records); every status change is 
 transaction, in WAL mode, so an interruption at any moment leaves each row in a valid state:
 ``pending`` / ``running`` / ``done`` / ``failed`` (with its reason). A ``running`` row is
 what an interruption leaves behind; :meth:`Catalog.recover` turns it back into ``pending``
-(or ``done`` if its ``done.json`` was written). A ``done`` row is never changed again.
+(or ``done`` if its ``done.json`` was written). A ``done`` row is never changed again, unless
+its files are gone from the disk (then it is ``pending``: the results on disk are the truth).
+
+The catalog is an index of the case folders, which hold the results: a damaged (truncated,
+malformed), missing or foreign catalog (one copied from another sweep's folder: its
+``folder_id`` differs from ``DIR/.catalog-id``) is refused with an :class:`InputError`
+naming the file and the remedy, ``ngf sweep rebuild DIR`` (:func:`ngf.sweep.repair.rebuild`),
+which rebuilds it from the ``done.json`` files. The sweep specs a catalog has registered are
+kept beside it (``DIR/specs/``) so a rebuild can list the unfinished cases as ``pending``.
 """
 
 from __future__ import annotations
 
 import csv
+import errno
+import hashlib
 import json
 import sqlite3
+import uuid
 from contextlib import contextmanager
 from datetime import datetime, timezone
 from pathlib import Path
 
+from ..errors import InputError, storage_error
+
 FILENAME = "catalog.sqlite"
+ID_FILE = ".catalog-id"
 STATUSES = ("pending", "running", "done", "failed")
+REBUILD = "run `ngf sweep rebuild {out}` (it rebuilds the catalog from the case folders: every finished case is kept)"
 
 def case_dir(out: str | Path, case_hash: str) -> Path:
     """Where a case's files go: ``DIR/cases/<hash>/``."""
@@ -54,6 +69,10 @@ CREATE TABLE IF NOT EXISTS cases (
     started_at  TEXT,
     finished_at TEXT
 );
+CREATE TABLE IF NOT EXISTS meta (
+    key   TEXT PRIMARY KEY,
+    value TEXT NOT NULL
+);
 CREATE TABLE IF NOT EXISTS sweeps (
     name       TEXT NOT NULL,
     spec       TEXT NOT NULL,
@@ -62,16 +81,60 @@ CREATE TABLE IF NOT EXISTS sweeps (
 """
 
 
+def catalog_error(out: Path, problem: str) -> InputError:
+    """The one message for a catalog that cannot be used: the file, what is wrong, the remedy."""
+    return InputError("catalog", str(Path(out) / FILENAME), f"{problem}; {REBUILD.format(out=out)}")
+
+
+def finished_on_disk(out: str | Path) -> list[Path]:
+    """Every ``done.json`` under ``DIR/cases`` (the finished cases, whatever the catalog says)."""
+    return sorted((Path(out) / "cases").rglob("done.json"))
+
+
 class Catalog:
-    def __init__(self, out: str | Path):
+    """``DIR/catalog.sqlite``, checked on opening (readable, of this folder); ``create``: a
+    missing catalog is created (refused if finished cases exist: they need a rebuild)."""
+
+    def __init__(self, out: str | Path, create: bool = True, rebuilding: bool = False):
         self.out = Path(out)
-        self.out.mkdir(parents=True, exist_ok=True)
         self.path = self.out / FILENAME
-        self.db = sqlite3.connect(self.path, timeout=60, isolation_level=None)
-        self.db.row_factory = sqlite3.Row
-        self.db.execute("PRAGMA journal_mode=WAL")
-        self.db.execute("PRAGMA synchronous=FULL")
-        self.db.executescript(SCHEMA)
+        if not self.path.exists():
+            found = finished_on_disk(self.out)
+            if not create or (found and not rebuilding):
+                raise catalog_error(self.out, f"missing, and {len(found)} finished cases are in {self.out / 'cases'}"
+                                    if found else "missing (not a sweep directory?)")
+        self.out.mkdir(parents=True, exist_ok=True)
+        try:
+            self.db = sqlite3.connect(self.path, timeout=60, isolation_level=None)
+            self.db.row_factory = sqlite3.Row
+            self.db.execute("PRAGMA journal_mode=WAL")
+            self.db.execute("PRAGMA synchronous=FULL")
+            self.db.executescript(SCHEMA)
+            check = [r[0] for r in self.db.execute("PRAGMA quick_check").fetchall()]
+            if check != ["ok"]:
+                raise sqlite3.DatabaseError("; ".join(check[:3]))
+        except sqlite3.DatabaseError as exc:
+            self.db.close()
+            raise catalog_error(self.out, f"damaged ({exc})") from None
+        self._check_folder()
+
+    def _check_folder(self) -> None:
+        """The catalog's ``folder_id`` must be the folder's ``.catalog-id`` (both are written
+        when the catalog is created; an older catalog without them adopts the folder)."""
+        from ..results import atomic_write_text
+
+        row = self.db.execute("SELECT value FROM meta WHERE key = 'folder_id'").fetchone()
+        mine = row["value"] if row else None
+        id_file = self.out / ID_FILE
+        theirs = id_file.read_text().strip() if id_file.exists() else None
+        if mine is None and theirs is None:
+            mine = uuid.uuid4().hex
+            with self.transaction() as db:
+                db.execute("INSERT INTO meta VALUES ('folder_id', ?)", (mine,))
+            atomic_write_text(id_file, mine + "\n")
+        elif mine != theirs:
+            self.db.close()
+            raise catalog_error(self.out, "not this folder's catalog (copied from another sweep's folder?)")
 
     def close(self) -> None:
         self.db.close()
@@ -81,8 +144,10 @@ class Catalog:
         self.db.execute("BEGIN IMMEDIATE")
         try:
             yield self.db
-        except BaseException:
+        except BaseException as exc:
             self.db.execute("ROLLBACK")
+            if isinstance(exc, sqlite3.OperationalError) and "full" in str(exc):
+                raise storage_error(self.out, OSError(errno.ENOSPC, str(exc), str(self.path))) from None
             raise
         else:
             self.db.execute("COMMIT")
@@ -93,14 +158,22 @@ class Catalog:
         """Insert every case of ``spec`` as ``pending`` (existing rows are kept as they are)."""
         from .. import __version__
 
+        from ..results import atomic_write_text
+
         t = now()
+        if spec.text:  # kept for a rebuild (the pending cases are in the spec only)
+            digest = hashlib.sha256(spec.text.encode()).hexdigest()[:8]
+            atomic_write_text(self.out / "specs" / f"{spec.header.name}-{digest}.toml", spec.text)
         with self.transaction() as db:
             db.execute("INSERT INTO sweeps VALUES (?, ?, ?)", (spec.header.name, spec.text, t))
             for ld in spec.ladders:
                 for i, c in enumerate(ld.cases):
                     db.execute(
-                        "INSERT OR IGNORE INTO cases (case_hash, sweep, kind, ladder, position, label, params,"
-                        " config, ngf_version, status, created_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, 'pending', ?)",
+                        "INSERT INTO cases (case_hash, sweep, kind, ladder, position, label, params,"
+                        " config, ngf_version, status, created_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, 'pending', ?)"
+                        " ON CONFLICT (case_hash) DO UPDATE SET sweep = excluded.sweep, kind = excluded.kind,"
+                        " ladder = excluded.ladder, position = excluded.position, label = excluded.label,"
+                        " params = excluded.params, config = excluded.config WHERE cases.ladder = ''",
                         (c.hash, spec.header.name, c.kind, ld.id, i, c.label(), json.dumps(c.params),
                          json.dumps(c.run.model_dump(mode="json"), sort_keys=True), __version__, t),
                     )
@@ -117,6 +190,16 @@ class Catalog:
         with self.transaction() as db:
             changed += db.execute("UPDATE cases SET status = 'pending' WHERE status = 'running'").rowcount
         return changed
+
+    def forget_lost(self) -> list[str]:
+        """``done`` rows whose ``done.json`` is gone (a deleted case folder) -> ``pending``;
+        returns their hashes."""
+        lost = [r["case_hash"] for r in self.db.execute("SELECT case_hash, result_dir FROM cases WHERE status = 'done'")
+                if not (self.out / (r["result_dir"] or "-") / "done.json").exists()]
+        with self.transaction() as db:
+            db.executemany("UPDATE cases SET status = 'pending', result_dir = NULL, scalars = NULL, files = NULL"
+                           " WHERE case_hash = ?", [(h,) for h in lost])
+        return lost
 
     def reset_failed(self, hashes) -> None:
         with self.transaction() as db:
@@ -187,11 +270,9 @@ class Catalog:
 
 
 def open_existing(out: str | Path) -> Catalog:
-    from ..errors import InputError
-
-    if not (Path(out) / FILENAME).is_file():
+    if not Path(out).is_dir():
         raise InputError("DIR", str(out), f"a sweep output directory (with {FILENAME})")
-    return Catalog(out)
+    return Catalog(out, create=False)
 
 
 STATUS_COLUMNS = ("case_hash", "status", "sweep", "label", "attempts", "start", "seconds", "reason")

@@ -25,7 +25,7 @@ from pathlib import Path
 
 from .. import api
 from ..config import RUN_KINDS
-from ..errors import ConvergenceError
+from ..errors import ConvergenceError, is_storage_fault
 from ..results import atomic_write_text
 from .catalog import case_dir, now
 
@@ -134,6 +134,14 @@ def finished_record(case_hash: str, res, path: Path, out: Path, started: str, se
             "finished_at": now()}
 
 
+def describe(payload: dict, case: dict) -> dict:
+    """A case as its catalog row lists it: kept in ``done.json`` (``case``) so that a rebuilt
+    catalog (:func:`ngf.sweep.repair.rebuild`) lists it as the lost one did."""
+    return {"sweep": payload.get("sweep", ""), "kind": case["kind"], "ladder": payload["ladder"],
+            "position": case["position"], "label": case.get("label", ""), "params": case.get("params", {}),
+            "config": case["config"]}
+
+
 def run_ladder(payload: dict, out: str, report=None, log_dir: str | None = None) -> list[dict]:
     """Run the cases of ``payload`` (from :meth:`Ladder.payload`) in order; return their records."""
     report = report or (lambda event: None)
@@ -174,7 +182,7 @@ def run_ladder(payload: dict, out: str, report=None, log_dir: str | None = None)
                 if not figures:
                     res.writers = {k: v for k, v in res.writers.items() if not k.endswith(".png")}
                 path = res.write(case_dir(out, h))
-                rec = finished_record(h, res, path, out, started, seconds, start)
+                rec = {**finished_record(h, res, path, out, started, seconds, start), "case": describe(payload, case)}
                 atomic_write_text(done, json.dumps(rec, indent=1))  # last: the case is finished
                 log(f"case {h}: done ({start} start) in {seconds:.2f} s")
             except ConvergenceError as exc:
@@ -184,6 +192,8 @@ def run_ladder(payload: dict, out: str, report=None, log_dir: str | None = None)
                 rec.update(status="failed", reason=reason, seconds=time.perf_counter() - t0, finished_at=now())
                 log(f"case {h}: {reason}")
             except Exception as exc:  # noqa: BLE001 - one case's bug must not stop the others
+                if is_storage_fault(exc):
+                    raise  # the next case would fail alike: the sweep stops, the case stays pending
                 stepper.reset()
                 reason = f"error: {type(exc).__name__}: {exc}"
                 rec.update(status="failed", reason=reason, seconds=time.perf_counter() - t0, finished_at=now())

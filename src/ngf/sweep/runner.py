@@ -13,6 +13,9 @@
 An interrupt (Ctrl-C) cancels the tasks, puts the cases in flight back to ``pending`` and
 re-raises; a run that is killed leaves them ``running``, which the next run recovers
 (:meth:`Catalog.recover`). Re-running the same sweep resumes: finished cases are skipped.
+A case whose folder was deleted is run again (the summary's ``lost``). A write the file
+system refuses (full disk, read-only folder) stops the sweep with one InputError (exit 2):
+the case in flight goes back to ``pending``, no partial file stays under a result's name.
 """
 
 from __future__ import annotations
@@ -23,9 +26,10 @@ import os
 import queue
 import time
 import uuid
+from contextlib import contextmanager
 from pathlib import Path
 
-from ..errors import InputError
+from ..errors import InputError, is_storage_fault, storage_error
 from .catalog import Catalog
 from .ladder import pin_threads, run_ladder
 from .progress import Progress
@@ -50,9 +54,10 @@ def run_sweep(spec: SweepSpec | str | Path, out: str | Path, *, serial: bool = F
     out = Path(out).absolute()
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.monotonic()
-    with _lock(out):
+    with _lock(out), _storage(out):
         cat = Catalog(out)
         try:
+            lost = cat.forget_lost()
             cat.register(spec)
             cat.recover()
             hashes = [c.hash for c in spec.cases]
@@ -91,7 +96,19 @@ def run_sweep(spec: SweepSpec | str | Path, out: str | Path, *, serial: bool = F
               for h in hashes if rows[h]["status"] == "failed"]
     return {"sweep": spec.header.name, "out": str(out), "cases": len(hashes), "ladders": len(spec.ladders),
             "run_now": sum(len(c) for _, c in todo), "counts": counts, "failed": failed,
-            "workers": workers if todo else None, "seconds": time.monotonic() - t0}
+            "workers": workers if todo else None, "seconds": time.monotonic() - t0, "lost": lost}
+
+
+@contextmanager
+def _storage(out: Path):
+    """A write the file system refuses (full disk, read-only folder) -> one InputError: the
+    cases in flight are back to ``pending`` and their partial files removed by then."""
+    try:
+        yield
+    except OSError as exc:
+        if is_storage_fault(exc):
+            raise storage_error(out, exc) from None
+        raise
 
 
 class _lock:
@@ -115,7 +132,7 @@ class _lock:
 
 
 def _payload(ld, cases, spec) -> dict:
-    return {**ld.payload(cases), "figures": spec.header.figures}
+    return {**ld.payload(cases), "figures": spec.header.figures, "sweep": spec.header.name}
 
 
 def _serial(todo, spec, out, cat, apply, task) -> None:
@@ -123,6 +140,8 @@ def _serial(todo, spec, out, cat, apply, task) -> None:
         try:
             task(_payload(ld, cases, spec), str(out), apply)
         except Exception as exc:  # noqa: BLE001 - the ladder's other cases are recorded failed
+            if is_storage_fault(exc):
+                raise
             cat.fail_unfinished([c.hash for c in cases], f"ladder task failed: {type(exc).__name__}: {exc}")
 
 
@@ -184,6 +203,8 @@ def _dask(todo, spec, out, cat, apply, bar, hashes, scheduler, n_workers, retrie
                         apply({"event": rec["status"], "record": rec})
                 else:
                     exc = f.exception()
+                    if is_storage_fault(exc):
+                        raise exc
                     cat.fail_unfinished([c.hash for c in cases], f"ladder task failed: {type(exc).__name__}: {exc}")
             bar.update(cat.counts(hashes))
             time.sleep(0.1)

@@ -74,7 +74,7 @@ class Ladder:
         return {
             "ladder": self.id, "label": self.label, "context": self.context,
             "cases": [{"hash": c.hash, "kind": c.kind, "config": c.run.model_dump(mode="json"),
-                       "position": self.cases.index(c)} for c in cases],
+                       "position": self.cases.index(c), "label": c.label(), "params": c.params} for c in cases],
         }
 
 
