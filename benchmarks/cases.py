@@ -202,8 +202,45 @@ def tiny(mesh: str = "default", linear_solver: str = "auto", quiet: bool = False
     return _annular_case(run, "tiny", "tiny", linear_solver, quiet)
 
 
-CASES = {"annular": annular, "drag": drag, "creep": creep, "creep-warm": creep_warm, "tiny": tiny}
-PUBLIC = ("annular", "drag", "creep", "creep-warm")  # `tiny` is for the tests
+TRANSIENT_DRAG_SPEED = 1e-6  # V sqrt(rho_s/P_a) of `transient-drag` and its steady twin
+
+
+def transient_drag(mesh: str = "default", linear_solver: str = "auto", quiet: bool = False) -> list[dict]:
+    """The paper's route against ngf's steady one on the same engine: drag at V = 1e-6,
+    L/d = 24, time-stepped from the uniform state until the force is steady (``ngf transient
+    intruder``, default stepping), then the steady drag solve of the same case (cold at 1e-2,
+    speed walked down). Two records: ``transient-drag`` and ``steady-drag``."""
+    from ngf.api import _intruder_problem, intruder_run
+    from ngf.fem.histories import intruder_history
+    from ngf.transient_api import transient_intruder_run
+
+    run = intruder_run(L=L_OVER_D, speed=TRANSIENT_DRAG_SPEED, wall_speed=0.0, mesh=mesh, solver=solver(linear_solver))
+    reset_totals()
+    t0 = time.perf_counter()
+    out = intruder_history(transient_intruder_run(run, travel=0.1), log=_log(quiet))
+    wall = time.perf_counter() - t0
+    pb = out.cell
+    rec = _record(out.stepper.record, wall, pb.timings["mesh"], float("nan"), pb.space.ndof, pb.mesh.ne)
+    rows = out.stepper.history.rows
+    rec.update(case="transient-drag", mesh=mesh, speed=TRANSIENT_DRAG_SPEED, steps=len(rows),
+               force_over_PaD=rows[-1]["force_over_PaD"], travel_over_d=rows[-1]["travel_over_d"],
+               ended=out.phases["drag"]["ended"])
+    reset_totals()
+    t0 = time.perf_counter()
+    steady = _intruder_problem(run, _log(quiet))
+    wall = time.perf_counter() - t0
+    floor = one_factorization(steady.form(), steady.state, steady.space.FreeDofs(), linear_solver)
+    srec = _record(steady.record, wall, steady.timings["mesh"], floor, steady.space.ndof, steady.mesh.ne)
+    srec.update(case="steady-drag", mesh=mesh, speed=TRANSIENT_DRAG_SPEED, **_intruder_outputs(steady))
+    rec["one_factorization_s"] = floor
+    rec["ratio_to_factorization"] = (rec["wall_s"] - rec["mesh_s"]) / floor
+    rec["force_over_steady"] = rec["force_over_PaD"] / srec["force_over_PaD"] - 1
+    return [rec, srec]
+
+
+CASES = {"annular": annular, "drag": drag, "creep": creep, "creep-warm": creep_warm, "tiny": tiny,
+         "transient-drag": transient_drag}
+PUBLIC = ("annular", "drag", "creep", "creep-warm", "transient-drag")  # `tiny` is for the tests
 
 
 def environment() -> dict:

@@ -10,6 +10,10 @@ NOT_YET = {"material": "the disc meshed as granular material behind the ring is 
            "q1": "the Q1/P0 (mean-dilatation) element is not implemented yet; p2 is the mixed P2/P1 element"}
 
 
+def _restart(p) -> None:
+    p.add_argument("--restart", action="store_true", help="ignore the checkpoint in OUT/checkpoint: start from t = 0")
+
+
 def add_parser(sub, output_args, intruder_common) -> None:
     t = sub.add_parser("transient", help="time-stepped elasto-viscoplastic route (the paper's): annular or intruder")
     kinds = t.add_subparsers(dest="transient_kind", required=True)
@@ -19,6 +23,7 @@ def add_parser(sub, output_args, intruder_common) -> None:
     a.add_argument("--mesh", default="default", help="mesh preset: coarse, default, fine")
     _material_cell(a)
     _stepping(a)
+    _restart(a)
     output_args(a)
     i = kinds.add_parser("intruder", help="drag (--speed) or the creep protocol (--force, --hold, then the wall)")
     ctl = i.add_mutually_exclusive_group(required=True)
@@ -30,6 +35,7 @@ def add_parser(sub, output_args, intruder_common) -> None:
                    help="the disc: a hole (zero fluidity flux), filled (rigid, fluidity solved inside; default)")
     _material_cell(i)
     _stepping(i)
+    _restart(i)
     intruder_common(i, fluidity_flag=False)
 
 
@@ -88,8 +94,8 @@ def command(args, api, solve_and_write, output_dir, intruder_sections) -> int:
         duration = args.duration if args.duration is not None else 1e3 / args.wall_speed
         run = ta.transient_annular_run(annular, duration=duration, **_sections(args))
         out = output_dir(args, "out/transient-annular")
-        return solve_and_write(args, ta.run_transient, run, out,
-                               lambda d: f"mu_w = {d['stress_ratio_wall']:.6f} after {d['steps']} steps")
+        return _checkpointed(args, solve_and_write, run, out,
+                             lambda d: f"mu_w = {d['stress_ratio_wall']:.6f} after {d['steps']} steps")
     sections = intruder_sections(args)
     cell = _cell_sections(args)
     sections["material"] = cell["material"]
@@ -98,6 +104,19 @@ def command(args, api, solve_and_write, output_dir, intruder_sections) -> int:
     intruder = api.intruder_run(args.L, args.speed, args.force, args.wall_speed, args.mesh, **sections)
     run = ta.transient_intruder_run(intruder, travel=args.travel, hold=args.hold, **_sections(args))
     out = output_dir(args, "out/transient-intruder")
-    return solve_and_write(args, ta.run_transient, run, out,
-                           lambda d: f"F/(P_a D) = {d['force_over_PaD']:.4f}, intruder speed {d['intruder_speed']:.4g} "
-                                     f"after {d['steps']} steps")
+    return _checkpointed(args, solve_and_write, run, out,
+                         lambda d: f"F/(P_a D) = {d['force_over_PaD']:.4f}, intruder speed {d['intruder_speed']:.4g} "
+                                   f"after {d['steps']} steps")
+
+
+def _checkpointed(args, solve_and_write, run, out, headline) -> int:
+    """Solve with checkpoints in ``OUT/checkpoint`` (a killed run, run again, goes on from the
+    last one; ``--restart`` ignores it), write the result, then remove the checkpoint."""
+    from . import transient_api as ta
+
+    def solve(r, log):
+        return ta.run_transient(r, log=log, checkpoint_dir=out / "checkpoint", restart=args.restart)
+
+    code = solve_and_write(args, solve, run, out, headline)
+    ta.clear_checkpoint(out / "checkpoint")
+    return code

@@ -38,17 +38,40 @@ def transient_intruder_run(intruder, **sections) -> TransientIntruderRun:
     return validate(TransientIntruderRun, {"intruder": intruder.model_dump(), **sections})
 
 
-def run_transient(run, log=_stderr) -> Result:
+CHECKPOINT_INTERVAL = 60.0  # seconds between checkpoints of a time-stepped run
+
+
+def run_transient(run, log=_stderr, checkpoint_dir=None, restart: bool = False,
+                  interval: float = CHECKPOINT_INTERVAL) -> Result:
     """Step ``run`` through its loading history; raises ConvergenceError if a step cannot be
-    taken (the step fell below its minimum)."""
+    taken (the step fell below its minimum).
+
+    With ``checkpoint_dir`` the run saves its state there every ``interval`` seconds and, run
+    again after a kill, continues from the last save (``restart``: from the start); the
+    checkpoint is removed when the run has finished.
+    """
+    from .checkpoint import Checkpointer, config_hash
     from .fem.histories import annular_history, intruder_history
 
     t0 = time.perf_counter()
+    ck = None
+    if checkpoint_dir is not None:
+        ck = Checkpointer(Path(checkpoint_dir), config_hash(run), interval=interval, log=log)
+        if restart and ck.clear():
+            log(f"{ck.path}: removed (--restart)")
     history = annular_history if isinstance(run, TransientAnnularRun) else intruder_history
-    out = history(run, log=log)
+    out = history(run, log=log, checkpoint=ck)
     result = _result(run, out)
     result.data["timings"]["total"] = time.perf_counter() - t0
+    result.data["resumed_from_checkpoint"] = bool(out.resumed)
     return result
+
+
+def clear_checkpoint(checkpoint_dir) -> bool:
+    """Remove a run's checkpoint (called once its result is written)."""
+    from .checkpoint import clear
+
+    return clear(Path(checkpoint_dir))
 
 
 def _result(run, out) -> Result:

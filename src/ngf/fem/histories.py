@@ -30,6 +30,7 @@ class Outcome:
     phases: dict = field(default_factory=dict)  # name -> {"ended": "steady"|"time", "time": t, ...}
     start: dict = field(default_factory=dict)  # what the initial state was (compressed: its stress ratios)
     snapshots: list = field(default_factory=list)  # (time, state vector copy) for the field series
+    resumed: bool = False  # continued from a checkpoint
 
 
 def make_stepper(cell, run, log) -> TimeStepper:
@@ -71,11 +72,18 @@ class _Snapshots:
             self.next = max(stepper.time * self.ratio, self.next)
 
 
-def annular_history(run: TransientAnnularRun, log=print, on_step=None) -> Outcome:
-    """The annulus from rest: the inner wall turns from ``t = 0`` for ``run.duration``."""
+def annular_history(run: TransientAnnularRun, log=print, checkpoint=None) -> Outcome:
+    """The annulus from rest: the inner wall turns from ``t = 0`` for ``run.duration``.
+
+    ``checkpoint``: a :class:`~ngf.checkpoint.Checkpointer`; the run saves to it as it goes
+    and, if it holds a state of this run, continues from there (:class:`_Resume`).
+    """
     cell = AnnulusCell(run.annular, log=log)
     stepper = make_stepper(cell, run, log)
-    out = Outcome(cell, stepper, start=start(stepper, run.stepping.initial_state))
+    out = Outcome(cell, stepper)
+    resume = _Resume(checkpoint, out, log)
+    if not resume.restored():
+        out.start = start(stepper, run.stepping.initial_state)
     cell.set_wall_velocity(run.annular.wall_speed)
     snap = _Snapshots(out)
 
@@ -83,10 +91,50 @@ def annular_history(run: TransientAnnularRun, log=print, on_step=None) -> Outcom
         return {"phase": "shear", "stress_ratio_wall": stepper.wall_stress_ratio(), "max_fluidity": stepper.max_fluidity()}
 
     ended = stepper.advance(run.duration, monitor, "stress_ratio_wall", run.stepping.steady_tolerance,
-                            on_step=_both(snap, on_step))
+                            on_step=_both(snap, resume.save), since=0.0)
     snap(stepper, force=True)
     out.phases["shear"] = {"ended": ended, "time": stepper.time}
     return out
+
+
+class _Resume:
+    """Checkpoints of a history: the stepper's vectors, its time and step, the history rows,
+    the phases done and the monitor's integrals, saved after accepted steps (at the
+    checkpointer's interval). A run resumed from them takes the same steps as one that was
+    not interrupted; only the field series (``fields.pvd``) starts again at the resume."""
+
+    def __init__(self, checkpoint, outcome: Outcome, log, monitor=None):
+        self.ck, self.out, self.log, self.monitor = checkpoint, outcome, log, monitor
+        self.meta = {}
+
+    def restored(self) -> bool:
+        """Load the checkpoint into the stepper, if there is one of this run."""
+        if self.ck is None:
+            return False
+        st = self.out.stepper
+        sizes = {k: len(v) for k, v in zip(("state", "stored", "pressure"), st.snapshot())}
+        found = self.ck.load(sizes)
+        if found is None:
+            return False
+        st.restore([found.vectors[k] for k in ("state", "stored", "pressure")])
+        self.meta = found.meta
+        st.time, st.history.rows = self.meta["time"], list(found.history)
+        st.travel.Set(self.meta["step"])
+        self.out.start, self.out.phases, self.out.resumed = self.meta["start"], self.meta["phases"], True
+        if self.monitor is not None:
+            self.monitor.travel, self.monitor.last_time = self.meta["travel"], self.meta["time"]
+        return True
+
+    def done(self, phase: str) -> bool:
+        return phase in self.out.phases
+
+    def save(self, stepper: TimeStepper, force: bool = False) -> None:
+        if self.ck is None:
+            return
+        vectors = dict(zip(("state", "stored", "pressure"), stepper.snapshot()))
+        meta = {"time": stepper.time, "step": stepper.next_step, "start": self.out.start,
+                "phases": self.out.phases, "travel": getattr(self.monitor, "travel", 0.0)}
+        self.ck.save(vectors, meta, stepper.history.rows, force=force)
 
 
 def _both(*hooks):
@@ -110,8 +158,9 @@ class IntruderMonitor:
                 "stress_ratio_wall": st.wall_stress_ratio(), "max_fluidity": st.max_fluidity()}
 
 
-def intruder_history(run: TransientIntruderRun, log=print, on_step=None) -> Outcome:
-    """Drag (speed given) or the creep protocol (force given); see the module docstring."""
+def intruder_history(run: TransientIntruderRun, log=print, checkpoint=None) -> Outcome:
+    """Drag (speed given) or the creep protocol (force given); see the module docstring.
+    ``checkpoint`` as for :func:`annular_history`: phases already done are not run again."""
     from .intruder import IntruderProblem
 
     r = run.intruder
@@ -120,27 +169,34 @@ def intruder_history(run: TransientIntruderRun, log=print, on_step=None) -> Outc
     pb = IntruderProblem(r, speed_scale=scale, log=log)
     stepper = make_stepper(pb, run, log)
     out = Outcome(pb, stepper)
-    out.start = start(stepper, run.stepping.initial_state, hold_intruder=lambda: _held(pb))
     monitor, snap = IntruderMonitor(pb, stepper), _Snapshots(out)
-    hooks = _both(snap, on_step)
+    resume = _Resume(checkpoint, out, log, monitor)
+    resumed = resume.restored()
+    if not resumed:
+        out.start = start(stepper, run.stepping.initial_state, hold_intruder=lambda: _held(pb))
+    hooks = _both(snap, resume.save)
     tol = run.stepping.steady_tolerance
     if drag:
         pb.set_speed(r.speed)
-        pb.state.components[-1].vec[:] = pb.target_speed.Get()
+        if not resumed:
+            pb.state.components[-1].vec[:] = pb.target_speed.Get()
         monitor.phase = "drag"
-        ended = stepper.advance(run.travel / scale, monitor, "force_over_PaD", tol, on_step=hooks)
+        ended = stepper.advance(run.travel / scale, monitor, "force_over_PaD", tol, on_step=hooks, since=0.0)
         out.phases["drag"] = {"ended": ended, "time": stepper.time}
     else:
         pb.set_force(r.force)
-        if run.hold > 0:
+        if run.hold > 0 and not resume.done("hold"):
             monitor.phase = "hold"
-            stepper.advance(run.hold, monitor, "travel_over_d", None, on_step=hooks)
+            stepper.advance(run.hold, monitor, "travel_over_d", None, on_step=hooks, since=0.0)
             out.phases["hold"] = _hold_summary(stepper, monitor)
             snap(stepper, force=True)
+            resume.save(stepper, force=True)
+            resumed = False  # the creep phase starts afresh from here
         pb.set_wall_velocity()
         monitor.phase = "creep"
-        ended = stepper.advance(stepper.time + run.travel / scale, monitor, "intruder_speed", tol, on_step=hooks)
-        out.phases["creep"] = {"ended": ended, "time": stepper.time}
+        ended = stepper.advance(run.hold + run.travel / scale, monitor, "intruder_speed", tol, on_step=hooks,
+                                since=run.hold, first_step=None if resumed else run.stepping.first_step)
+        out.phases["creep"] = {"ended": ended, "time": stepper.time}  # the wall's start is a jump: first_step
     snap(stepper, force=True)
     return out
 

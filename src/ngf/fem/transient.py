@@ -77,13 +77,16 @@ class History:
         return np.array([r[name] for r in self.rows], dtype=float)
 
     def local_error(self, name: str) -> float:
-        """``|q_n - q_pred|/|q_n|``, ``q_pred`` the linear extrapolation in time of the two
-        rows before; 0 with fewer than three rows."""
+        """``|q_n - q_pred|/max|q|``, ``q_pred`` the linear extrapolation in time of the two
+        rows before, ``max|q|`` over the history (a quantity starting from or passing through
+        zero, the creep speed when the wall starts, must not force ever shorter steps); 0
+        with fewer than three rows."""
         if len(self.rows) < 3:
             return 0.0
         (t0, q0), (t1, q1), (t2, q2) = ((r["time"], r[name]) for r in self.rows[-3:])
         predicted = q1 + (q1 - q0) * (t2 - t1) / (t1 - t0)
-        return abs(q2 - predicted) / max(abs(q2), 1e-300)
+        scale = max(abs(r[name]) for r in self.rows)
+        return abs(q2 - predicted) / max(scale, 1e-300)
 
     def steady(self, name: str, tolerance: float, after: float = 0.0) -> bool:
         """Whether ``name`` changed by less than ``tolerance`` (relative) over the last
@@ -129,6 +132,7 @@ class TimeStepper:
         self.lift.Set(self.e_r, BND, definedon=m.Boundaries("outer"))
         self.outer_length = Integrate(1, m, definedon=m.Boundaries("outer"))
         self.time = 0.0  # natural units
+        self.next_step = control.first_step  # the step control's choice for the next step
         self.history = History()
         self.record = NewtonRecord()
         self._forms = {}
@@ -251,16 +255,18 @@ class TimeStepper:
             raise
 
     def advance(self, until_time: float, monitor, watch: str, steady_tolerance: float | None = None,
-                on_step=None) -> str:
+                on_step=None, since: float | None = None, first_step: float | None = None) -> str:
         """Step until ``until_time`` (natural units) or, with ``steady_tolerance``, until
-        ``monitor()[watch]`` is steady (:meth:`History.steady`). Returns why it stopped
-        (``"time"`` or ``"steady"``). ``monitor()`` gives one history row (its ``time`` is set
-        here); ``on_step(stepper)`` is called after each accepted step (checkpoints, output).
+        ``monitor()[watch]`` is steady (:meth:`History.steady`, not before twice the phase's
+        start ``since``, default now). Returns why it stopped (``"time"`` or ``"steady"``).
+        ``monitor()`` gives one history row (its ``time`` is set here); ``on_step(stepper)``
+        is called after each accepted step (checkpoints, output). ``first_step``: start the
+        step control afresh (a phase that changes the loading: a wall starting is a jump).
         """
-        c, h = self.control, float(self.travel.Get())
+        c = self.control
+        h = min(first_step if first_step is not None else float(self.travel.Get()), c.max_step)
         S = self.cell.law().speed_scale
-        h = min(h, c.max_step)
-        t_start = self.time
+        t_start = self.time if since is None else since
         while self.time < until_time * (1 - 1e-12):
             h = min(h, (until_time - self.time) * S)
             try:
@@ -275,9 +281,9 @@ class TimeStepper:
             self.record.merge(rec)
             self.commit(h)
             self.history.append({"time": self.time, **monitor()})
+            h = self.next_step = c.next_step(h, self.history.local_error(watch), rec.iterations)
             if on_step is not None:
-                on_step(self)
-            h = c.next_step(h, self.history.local_error(watch), rec.iterations)
+                on_step(self)  # a checkpoint saves next_step: a resumed run takes the same steps
             if steady_tolerance is not None and self.history.steady(watch, steady_tolerance, after=2 * t_start):
                 return "steady"
         return "time"
