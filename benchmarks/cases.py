@@ -120,18 +120,25 @@ def _intruder_outputs(pb) -> dict:
 def drag(mesh: str = "default", linear_solver: str = "auto", quiet: bool = False) -> list[dict]:
     """Drag, wall at rest: V sqrt(rho_s/P_a) = 1e-7, L/d = 24, from cold (the designed path:
     solve at 1e-2, walk the speed down)."""
-    from ngf.api import _intruder_problem, intruder_run
+    from ngf.api import intruder_run
 
     run = intruder_run(L=L_OVER_D, speed=DRAG_SPEED, wall_speed=0.0, mesh=mesh,
                        solver=solver(linear_solver))
+    return [_steady_drag(run, "drag", mesh, linear_solver, quiet)]
+
+
+def _steady_drag(run, case: str, mesh: str, linear_solver: str, quiet: bool) -> dict:
+    """The record of the steady drag solve of ``run`` (cold at 1e-2, speed walked down)."""
+    from ngf.api import _intruder_problem
+
     reset_totals()
     t0 = time.perf_counter()
     pb = _intruder_problem(run, _log(quiet))
     wall = time.perf_counter() - t0
     floor = one_factorization(pb.form(), pb.state, pb.space.FreeDofs(), linear_solver)
     out = _record(pb.record, wall, pb.timings["mesh"], floor, pb.space.ndof, pb.mesh.ne)
-    out.update(case="drag", mesh=mesh, speed=DRAG_SPEED, **_intruder_outputs(pb))
-    return [out]
+    out.update(case=case, mesh=mesh, speed=run.speed, **_intruder_outputs(pb))
+    return out
 
 
 def _creep_problem(mesh: str, linear_solver: str, quiet: bool, run_overrides: dict | None = None):
@@ -210,7 +217,7 @@ def transient_drag(mesh: str = "default", linear_solver: str = "auto", quiet: bo
     L/d = 24, time-stepped from the uniform state until the force is steady (``ngf transient
     intruder``, default stepping), then the steady drag solve of the same case (cold at 1e-2,
     speed walked down). Two records: ``transient-drag`` and ``steady-drag``."""
-    from ngf.api import _intruder_problem, intruder_run
+    from ngf.api import intruder_run
     from ngf.fem.histories import intruder_history
     from ngf.transient_api import transient_intruder_run
 
@@ -225,15 +232,9 @@ def transient_drag(mesh: str = "default", linear_solver: str = "auto", quiet: bo
     rec.update(case="transient-drag", mesh=mesh, speed=TRANSIENT_DRAG_SPEED, steps=len(rows),
                force_over_PaD=rows[-1]["force_over_PaD"], travel_over_d=rows[-1]["travel_over_d"],
                ended=out.phases["drag"]["ended"])
-    reset_totals()
-    t0 = time.perf_counter()
-    steady = _intruder_problem(run, _log(quiet))
-    wall = time.perf_counter() - t0
-    floor = one_factorization(steady.form(), steady.state, steady.space.FreeDofs(), linear_solver)
-    srec = _record(steady.record, wall, steady.timings["mesh"], floor, steady.space.ndof, steady.mesh.ne)
-    srec.update(case="steady-drag", mesh=mesh, speed=TRANSIENT_DRAG_SPEED, **_intruder_outputs(steady))
-    rec["one_factorization_s"] = floor
-    rec["ratio_to_factorization"] = (rec["wall_s"] - rec["mesh_s"]) / floor
+    srec = _steady_drag(run, "steady-drag", mesh, linear_solver, quiet)
+    rec["one_factorization_s"] = srec["one_factorization_s"]  # the same mesh and unknowns: the same floor
+    rec["ratio_to_factorization"] = (rec["wall_s"] - rec["mesh_s"]) / srec["one_factorization_s"]
     rec["force_over_steady"] = rec["force_over_PaD"] / srec["force_over_PaD"] - 1
     return [rec, srec]
 

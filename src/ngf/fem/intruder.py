@@ -562,10 +562,10 @@ class IntruderProblem:
         ``residual``: the momentum residual tested with the lift of ``e_F`` on the intruder
         (variationally consistent); ``traction``: ``-int (sigma n).e_F ds`` from the fields.
         """
-        from ngsolve import BND, BilinearForm, GridFunction, Id, Integrate, InnerProduct, Sym, grad, specialcf
+        from ngsolve import BND, BilinearForm, GridFunction
 
         D, m, st = self.run.geometry.diameter, self.mesh, self.state
-        n, e = specialcf.normal(2), self.load_direction
+        e = self.load_direction
         gamma = m.Boundaries("intruder")
         law = self.law()
         (u, P, G, *_), (w, q, *_) = self.space.TnT()

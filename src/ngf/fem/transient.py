@@ -31,7 +31,6 @@ mesh. The neglected terms are of the order of the strain increment per step time
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
