@@ -102,3 +102,28 @@ def test_intruder_file_defaults_match_the_api(tmp_path, wall_speed, force, speed
     path.write_text(_toml({"wall_speed": wall_speed, **({"force": force} if force else {"speed": speed}),
                            "mesh_preset": "coarse"}))
     assert load_run(path) == intruder_run(speed=speed, force=force, wall_speed=wall_speed, mesh="coarse")
+
+
+@pytest.mark.parametrize("mu_s, cap, accepted", [(0.3, 0.35, True), (0.5, 0.45, False), (0.5, 0.55, True),
+                                                 (0.5, None, True), (0.7, None, False)])
+def test_stress_ratio_cap_is_bounded_by_the_runs_own_mu_s(mu_s, cap, accepted):
+    """The cap must exceed the run's ``mu_s``, not the default 0.3819: 0.35 is a valid cap for
+    ``mu_s = 0.3`` (refused before the fix), 0.45 is not for ``mu_s = 0.5`` (accepted by the
+    old bound until the cross-field check); the default cap 0.6 serves ``mu_s`` up to 0.6."""
+    reg = {} if cap is None else {"stress_ratio_cap": cap}
+    data = {"dim": 2, "material": {"mu_s": mu_s}, "regularization": reg}
+    if accepted:
+        assert run_from_dict(data).regularization.stress_ratio_cap == (0.6 if cap is None else cap)
+        return
+    with pytest.raises(InputError) as exc:
+        run_from_dict(data)
+    assert exc.value.field == "regularization.stress_ratio_cap"
+    assert f"material.mu_s = {mu_s:g}" in exc.value.lines[0]
+
+
+def test_the_schema_states_the_cap_against_mu_s_not_a_number():
+    from ngf.config import Regularization
+
+    described = Regularization.model_json_schema()["properties"]["stress_ratio_cap"]
+    assert "material.mu_s" in described["description"] and "0.3819" not in described["description"]
+    assert described["exclusiveMinimum"] == 0

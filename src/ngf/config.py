@@ -96,7 +96,9 @@ class Regularization(BaseModel):
     pressure_floor: float = Field(1e-6, gt=0, lt=1e-1, description="P_min [P_a], in (0, 0.1)")
     smoothing: float = Field(1e-5, gt=0, lt=1e-2, description="smoothing width of |mu - mu_s|, in (0, 0.01)")
     strain_rate_floor: float = Field(1e-13, gt=0, le=1e-4, description="gamma_dot floor d/S (relative to the speed scale S), in (0, 1e-4]")
-    stress_ratio_cap: float = Field(0.6, gt=0.3819, le=5, description="cap on mu = gamma_dot/g in the flow rule, in (0.3819, 5]; must be inactive at converged states")
+    # bounded below by the run's own material.mu_s (_check_cap), not by the default mu_s here
+    stress_ratio_cap: float = Field(0.6, gt=0, le=5, description="cap on mu = gamma_dot/g in the flow rule, in "
+                                    "(material.mu_s, 5]; must be inactive at converged states")
 
     def scaled(self, factor: float) -> "Regularization":
         """All floors and widths multiplied by ``factor`` (for independence studies).
