@@ -361,16 +361,40 @@ CRITICAL_FORCE_SPEED = 1e-7  # the slowest speed of Fig. 2: "F_c" is the drag fo
 
 
 def critical_force_cache() -> Path:
-    """Where computed critical forces are kept (``$NGF_CACHE`` or ``~/.cache/ngf``)."""
+    """Where computed critical forces are kept: ``$NGF_CACHE/critical-force`` or
+    ``~/.cache/ngf/critical-force``, one JSON file per key (delete the folder to clear it;
+    ``--no-cache`` bypasses it for one run)."""
     import os
 
     return Path(os.environ.get("NGF_CACHE", Path.home() / ".cache" / "ngf")) / "critical-force"
 
 
-def critical_force(run, log=_stderr) -> float:
+def source_hash(package: Path = Path(__file__).parent) -> str:
+    """SHA-256 of every ``*.py`` file of the ngf package (relative path and content, sorted).
+
+    ``F_c`` is a number of the solver code, not of ``__version__``: a change to a form, to
+    Newton or to a preset without a version bump must not reuse an old value.
+    """
+    import hashlib
+
+    digest = hashlib.sha256()
+    for path in sorted(package.rglob("*.py")):
+        digest.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def critical_force_key(drag) -> dict:
+    """What ``F_c`` depends on: the drag run (geometry, material, mesh, variant, floors; not
+    the solver's progress switches) and the source of the code that computes it."""
+    keyed = {k: v for k, v in drag.model_dump(mode="json").items() if k not in ("solver", "mesh_preset")}
+    return {"run": keyed, "ngf_source_sha256": source_hash()}
+
+
+def critical_force(run, log=_stderr, cache: bool = True) -> float:
     """``F_c/(P_a D)`` for the geometry, material, mesh and variant of ``run``: the drag force
     at ``V = 1e-7`` with the wall at rest, computed once (a drag chain from 1e-2, one speed a
-    decade) and cached under a hash of everything it depends on."""
+    decade) and cached under a hash of :func:`critical_force_key`. ``cache=False`` computes
+    it afresh and neither reads nor writes the cache."""
     import hashlib
     import json
 
@@ -379,16 +403,16 @@ def critical_force(run, log=_stderr) -> float:
 
     drag = run.model_copy(update={"wall_speed": 0.0, "force": None, "speed": CRITICAL_FORCE_SPEED,
                                   "regularization": INTRUDER_REGULARIZATION})
-    keyed = {k: v for k, v in drag.model_dump(mode="json").items() if k not in ("solver", "mesh_preset")}
-    digest = hashlib.sha256(json.dumps({"run": keyed, "ngf": __version__}, sort_keys=True).encode()).hexdigest()[:16]
-    path = critical_force_cache() / f"{digest}.json"
-    if path.exists():
+    key = critical_force_key(drag)
+    path = critical_force_cache() / f"{hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]}.json"
+    if cache and path.exists():
         return json.loads(path.read_text())["critical_force_over_PaD"]
-    log(f"critical force for L/d = {run.geometry.distance:g} not cached: computing the drag chain to 1e-7")
-    results = drag_curve(drag, [10.0**-k for k in range(2, 8)], log=log)
-    value = results[-1]["force_over_PaD"]
-    from .results import atomic_write_text
+    log(f"critical force for L/d = {run.geometry.distance:g} {'not cached' if cache else '(--no-cache)'}: "
+        "computing the drag chain to 1e-7")
+    value = drag_curve(drag, [10.0**-k for k in range(2, 8)], log=log)[-1]["force_over_PaD"]
+    if cache:
+        from .results import atomic_write_text
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(path, json.dumps({"critical_force_over_PaD": value, "run": keyed, "ngf_version": __version__}, indent=1))
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(path, json.dumps({"critical_force_over_PaD": value, **key, "ngf_version": __version__}, indent=1))
     return value

@@ -77,7 +77,7 @@ def _cmd_intruder(args) -> int:
     force, fc = args.force, None
     if args.force_ratio is not None:
         _check_relative_load(args, [args.force_ratio], [args.wall_speed])
-        fc = api.critical_force(api.intruder_run(args.L, 1e-7, None, 0.0, args.mesh, **_intruder_sections(args)))
+        fc = _critical_force(args, _intruder_sections(args))
         force = args.force_ratio * fc
     run = api.intruder_run(args.L, args.speed, force, args.wall_speed, args.mesh, **_intruder_sections(args))
     if fc is not None:
@@ -99,6 +99,18 @@ def _check_relative_load(args, ratios, wall_speeds) -> None:
         api.intruder_run(args.L, None, 1.0, w, args.mesh, **_intruder_sections(args))
 
 
+def _critical_force(args, sections: dict) -> float:
+    """``F_c`` of the run's geometry and mesh: from the cache, or computed (and cached) once;
+    ``--no-cache`` computes it afresh without reading or writing the cache."""
+    drag = api.intruder_run(args.L, 1e-7, None, 0.0, args.mesh, **sections)
+    return api.critical_force(drag, log=_progress_log(args), cache=not args.no_cache)
+
+
+def _no_cache_arg(p) -> None:
+    p.add_argument("--no-cache", action="store_true",
+                   help="compute F_c afresh: do not read or write the cache ($NGF_CACHE or ~/.cache/ngf/critical-force)")
+
+
 def _with_ratio(result, critical_force: float):
     result.data["critical_force_over_PaD"] = critical_force
     result.data["force_ratio"] = result.data["force_over_PaD"] / critical_force
@@ -115,7 +127,7 @@ def _cmd_creep_curve(args) -> int:
         ratios = args.force_ratios or [args.force_ratio or 0.75]
         _check_relative_load(args, ratios, args.wall_speeds or [args.wall_speed])
     if fc is None and relative:
-        fc = api.critical_force(api.intruder_run(args.L, 1e-7, None, 0.0, args.mesh, **sections))
+        fc = _critical_force(args, sections)
     if args.wall_speeds:  # every point of a ladder is validated like a single run
         force = args.force if args.force is not None else (args.force_ratio or 0.75) * fc
         run = api.intruder_run(args.L, None, force, min(args.wall_speeds), args.mesh, **sections)
@@ -317,6 +329,7 @@ def build_parser() -> argparse.ArgumentParser:
     ctl.add_argument("--force", type=float, help="F/(P_a D), > 0, against the wall's direction")
     ctl.add_argument("--force-ratio", type=float, help="F/F_c, > 0 (F_c computed once for the geometry and mesh, cached)")
     _intruder_common(i)
+    _no_cache_arg(i)
     cc = sub.add_parser("creep-curve", help="paper Figs. 3/4: creep speed against wall speed or force")
     ladder = cc.add_mutually_exclusive_group(required=True)
     ladder.add_argument("--forces", type=float, nargs="+", help="F/(P_a D) ladder at --wall-speed (Fig. 4)")
@@ -326,6 +339,7 @@ def build_parser() -> argparse.ArgumentParser:
     cc.add_argument("--force-ratio", type=float, default=None, help="F/F_c of a wall-speed ladder (default 0.75)")
     cc.add_argument("--critical-force", type=float, default=None, help="F_c/(P_a D) to use (default: computed, cached)")
     _intruder_common(cc)
+    _no_cache_arg(cc)
     dc = sub.add_parser("drag-curve", help="paper Fig. 2: drag force against speed, wall at rest")
     dc.add_argument("--speeds", type=float, nargs="+", default=None, help="speeds (default 1e-2 .. 1e-7, two a decade)")
     dc.add_argument("--no-checks", action="store_true",
