@@ -56,7 +56,7 @@ BAD_INPUT = [
 
 @pytest.mark.parametrize("args, words", BAD_INPUT, ids=[" ".join(a) for a, _ in BAD_INPUT])
 @pytest.mark.parametrize("dim", [None, "1"])
-def test_bad_input_exits_2_naming_the_field(tmp_path, capsys, args, words, dim):
+def test_bad_input_exits_2_naming_the_field(tmp_path, capsys, no_solve, args, words, dim):
     out = tmp_path / "out"
     extra = [] if dim is None or "--dim" in args else ["--dim", dim]
     assert run(["annular", *args, *extra, "--out", str(out), "--quiet"]) == 2
@@ -335,6 +335,34 @@ def test_out_naming_a_file_is_bad_input(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "out" in err and "Traceback" not in err
     assert target.read_text() == "not a folder"
+
+
+def test_out_that_cannot_be_created_exits_2(tmp_path, capsys):
+    """An --out whose folder the system refuses (here under /proc, which even root cannot
+    write): exit 2 naming the path, no traceback, whichever check finds it first."""
+    if not Path("/proc/self").exists():
+        pytest.skip("needs Linux /proc")
+    assert run(["annular", "--dim", "1", "--out", "/proc/ngf-out/run", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("ngf: error: ") and "/proc/ngf-out" in err and "Traceback" not in err
+
+
+def test_oserror_while_writing_exits_2(tmp_path, capsys, monkeypatch):
+    """A write that fails after the solve (disk full, permissions changed): the OSError is
+    reported in one line with exit 2, and nothing is left under the result's name."""
+    import errno
+
+    import ngf.results
+
+    def full_disk(path, profile):
+        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+
+    monkeypatch.setattr(ngf.results, "write_profile_csv", full_disk)  # the second file of Result.write
+    out = tmp_path / "run"
+    assert run(["annular", "--dim", "1", "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"ngf: error: [Errno {errno.ENOSPC}] No space left on device: ") and "Traceback" not in err
+    assert list(out.iterdir()) == []  # neither result.json nor the temporary folder
 
 
 # --- a 2D run that cannot converge ----------------------------------------------------------

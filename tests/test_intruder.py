@@ -57,8 +57,9 @@ def test_intruder_must_lie_inside_with_a_gap(L):
         IntruderGeometry(inner_radius=10, outer_radius=30, distance=L)
 
 
-def test_cli_rejects_intruder_touching_wall(capsys):
-    assert main(["intruder", "--L", "1.5", "--speed", "1e-3", "--out", "/tmp/ngf-never"]) == 2
+def test_cli_rejects_intruder_touching_wall(capsys, tmp_path):
+    assert main(["intruder", "--L", "1.5", "--speed", "1e-3", "--out", str(tmp_path / "never")]) == 2
+    assert not (tmp_path / "never").exists()
     err = capsys.readouterr().err
     assert "geometry" in err and "Traceback" not in err
 

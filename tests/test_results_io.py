@@ -32,10 +32,8 @@ def test_written_files_have_the_mode_of_a_plain_open(tmp_path):
 
 def test_unconverged_result_is_never_written(tmp_path):
     res = Result({"converged": False}, {"r": np.array([1.0])})
-    try:
+    with pytest.raises(RuntimeError, match="did not converge"):
         res.write(tmp_path / "out")
-    except RuntimeError:
-        pass
     assert not (tmp_path / "out" / "result.json").exists()
 
 
