@@ -2,6 +2,7 @@
 
 import csv
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -153,3 +154,27 @@ def test_the_full_report_renders_every_figure_from_its_summary():
     for fig in ("fig_s1", "fig2", "fig_s2a", "fig3", "fig4", "fig5", "fig_s2b", "fig_s2c", "fig_s3"):
         assert f"({fig}.png)" in report and (full / f"{fig}.png").exists()
     assert "| L/d, W | 0.75 |" in report and "| default | 27959 | 2.4298 |" in report
+
+
+FULL = Path(__file__).parents[1] / "docs" / "results" / "full"
+
+
+def test_the_committed_full_report_is_its_summary_rendered():
+    from ngf.studies.reproduce import _report
+
+    summary = json.loads((FULL / "summary.json").read_text())
+    assert _report(summary) == (FULL / "report.md").read_text()
+
+
+def test_the_papers_numbers_in_the_report_come_from_the_constants(monkeypatch):
+    """One source: the report's paper column is rendered from the constants, not literals."""
+    from ngf.studies import reproduce
+
+    summary = json.loads((FULL / "summary.json").read_text())
+    for name, value in (("PAPER_CREEP_SLOPE", 9.7e-4), ("PAPER_FLUIDITY_RATIO", 7.5), ("PAPER_LINEAR_UP_TO", 3e-4),
+                        ("PAPER_CRITICAL_FORCE", 3.07)):
+        monkeypatch.setattr(reproduce, name, value)
+    report = reproduce._report(summary)
+    assert "| 9.7e-4 |" in report and "about 7.5" in report and "linear up to ~3e-4" in report
+    assert "| 3.07 |" in report and "differs from 3.07" in report
+    assert "1.3e-3" not in report and "about 6" not in report and "| 2.91 |" not in report

@@ -199,7 +199,7 @@ def _figure_5(out: Path, case: Path, ref: dict) -> dict:
 
 def rate_independent_up_to(deviations: dict, within: float = 0.05) -> float | None:
     """The largest wall speed below which every ``V_c/(Omega R_i)`` is within ``within`` of
-    the slope (the paper: nominally rate-independent for ``Omega R_i <~ 1e-3``)."""
+    the slope (the paper: nominally rate-independent for ``Omega R_i <~`` :data:`~ngf.studies.creep.PAPER_LINEAR_UP_TO`)."""
     largest = None
     for w, d in sorted((float(k), v) for k, v in deviations.items()):
         if abs(d) > within:

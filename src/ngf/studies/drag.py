@@ -141,7 +141,7 @@ def acceptance(cases: dict[str, dict], reference: str) -> list[dict]:
     if fc is not None:
         row("force control", f"returned speed / {fc['speed']:.3g} - 1 (start {fc['start_speed']:.3g}), {where}",
             fc.get("relative_error"), "force_control")
-    row("F_c vs paper", f"F_c/2.91 - 1, {reference}", ref["critical_force_over_PaD"] / PAPER_CRITICAL_FORCE - 1,
+    row("F_c vs paper", f"F_c/{PAPER_CRITICAL_FORCE:g} - 1, {reference}", ref["critical_force_over_PaD"] / PAPER_CRITICAL_FORCE - 1,
         "paper_critical_force")
     where, at, rough = first_check("rough_intruder")
     if rough is not None and rough.get("rough_force_over_PaD") is not None:

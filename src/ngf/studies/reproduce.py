@@ -21,6 +21,9 @@ from .. import plots
 from ..api import annular_run, run_annular
 from ..errors import ConvergenceError
 from ..results import atomic_write_text, write_curves_csv, write_html
+from .creep import PAPER_CREEP_SLOPE, PAPER_LINEAR_UP_TO
+from .creep_figures import PAPER_FLUIDITY_RATIO
+from .drag import PAPER_CRITICAL_FORCE
 
 
 
@@ -75,7 +78,7 @@ def figure_2(out: Path, full: bool, log, engine: dict | None = None) -> dict:
     """
     from ..api import intruder_run
     from ..model import Material
-    from .drag import DEFAULT_SPEEDS, PAPER_CRITICAL_FORCE, acceptance, summarize
+    from .drag import DEFAULT_SPEEDS, acceptance, summarize
     from .engine import drag_unit, finished, run_units
 
     speeds = DEFAULT_SPEEDS if full else [10.0 ** -k for k in range(2, 8)]
@@ -106,6 +109,12 @@ def figure_2(out: Path, full: bool, log, engine: dict | None = None) -> dict:
     return {"cases": results, "acceptance": acceptance(results, reference), "reference": reference}
 
 
+def _short(x: float) -> str:
+    """``1.3e-3``, ``1e-3``: a paper value as the paper writes it (no padded exponent)."""
+    mantissa, exponent = f"{x:.3e}".split("e")
+    return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
+
+
 def _fmt(x) -> str:
     return "-" if x is None else (f"{x:.4g}" if abs(x) >= 0.1 else f"{x:.2e}")
 
@@ -126,12 +135,12 @@ def _creep_report(summary: dict) -> list[str]:
         "",
         "| quantity | ngf | paper |",
         "|---|---|---|",
-        f"| creep slope V_c/(Omega R_i) at F/F_c = 0.75 (wall speeds <= 1e-4) | {creep['creep_slope']:.3e} | 1.3e-3 |",
+        f"| creep slope V_c/(Omega R_i) at F/F_c = 0.75 (wall speeds <= 1e-4) | {creep['creep_slope']:.3e} | {_short(PAPER_CREEP_SLOPE)} |",
         f"| fluidity at the intruder, F/F_c = 0.95 over 0.75 | {creep['fluidity_ratio_095_075']:.2f} "
-        f"({g['0.95']:.3e} / {g['0.75']:.3e}) | about 6 |",
-        f"| V_c/(Omega R_i) relative to the slope, by wall speed | {rates} | linear up to ~1e-3 |",
+        f"({g['0.95']:.3e} / {g['0.75']:.3e}) | about {PAPER_FLUIDITY_RATIO:g} |",
+        f"| V_c/(Omega R_i) relative to the slope, by wall speed | {rates} | linear up to ~{_short(PAPER_LINEAR_UP_TO)} |",
         f"| rate-independent range (every V_c/(Omega R_i) within 5 % of the slope) | "
-        f"Omega R_i <= {creep['rate_independent_up_to']:g} | Omega R_i <~ 1e-3 |",
+        f"Omega R_i <= {creep['rate_independent_up_to']:g} | Omega R_i <~ {_short(PAPER_LINEAR_UP_TO)} |",
         "",
         *_creep_mesh_study(creep),
         *_creep_rate_dependence(creep),
@@ -228,7 +237,7 @@ def _report(summary: dict) -> str:
         "| case | F_c/(P_a D) at the slowest speed | paper | spread for V <= 1e-6 | elements | run time |",
         "|---|---|---|---|---|---|",
         *[
-            f"| {k} ({v['intruder_fluidity']}) | {v['critical_force_over_PaD']:.3f} | 2.91 | "
+            f"| {k} ({v['intruder_fluidity']}) | {v['critical_force_over_PaD']:.3f} | {PAPER_CRITICAL_FORCE:g} | "
             f"{'-' if v['plateau_spread'] is None else format(v['plateau_spread'], '.2%')} | {v['elements']} | {v['seconds']:.0f} s |"
             for k, v in fig2.get("cases", {}).items()
         ],
@@ -245,7 +254,7 @@ def _report(summary: dict) -> str:
         ],
         "",
         *([f"**Fig. 2 failed:** {summary['fig_2_error']}"] if summary.get("fig_2_error") else []),
-        "Why our F_c differs from 2.91 and why the plateau is approached like V^(1/3): see",
+        f"Why our F_c differs from {PAPER_CRITICAL_FORCE:g} and why the plateau is approached like V^(1/3): see",
         "docs/intruder.md (mesh, L, regularization, intruder fluidity and surface measured; all move",
         "F_c by under 8 %).",
         "",
