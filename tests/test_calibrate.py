@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import functools
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -168,3 +169,12 @@ def test_read_profile_comments_header_and_blank_lines(tmp_path):
     path.write_text("a,b\nc,d\n" + GOOD_ROWS)
     with pytest.raises(InputError, match="line 2"):
         read_velocity_profile(path)
+
+
+def test_the_example_profile_gives_the_documented_amplitude(tmp_path, capsys, monkeypatch):
+    """docs/verification.md: ``ngf calibrate examples/synthetic-profile.csv`` (made at A = 1.8
+    with noise 2e-3) gives A = 1.8012."""
+    monkeypatch.chdir(Path(__file__).parents[1])
+    assert cli.main(["calibrate", "examples/synthetic-profile.csv", "--out", str(tmp_path / "cal")]) == 0
+    assert capsys.readouterr().out.startswith("A = 1.8012 ")
+    assert json.loads((tmp_path / "cal" / "calibration.json").read_text())["A"] == pytest.approx(1.8012, abs=5e-5)
