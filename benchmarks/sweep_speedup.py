@@ -53,12 +53,14 @@ def main() -> None:
     rows = []
     for n in args.workers:
         out = base / f"workers-{n}"
+        load_before = os.getloadavg()
         t0 = time.perf_counter()
         summary = run_sweep(spec, out, n_workers=n, progress=False)
         wall = time.perf_counter() - t0
         assert summary["counts"]["done"] == len(spec.cases), summary
         rows.append({"workers": n, "cases": len(spec.cases), "ladders": len(spec.ladders), "wall_s": wall,
-                     "case_s_sum": case_seconds(out)})
+                     "case_s_sum": case_seconds(out),
+                     "load_average_before": load_before, "load_average_after": os.getloadavg()})
         print(f"{n} worker(s): {len(spec.cases)} cases in {wall:.1f} s (case time summed {rows[-1]['case_s_sum']:.1f} s)",
               flush=True)
     one = next((r for r in rows if r["workers"] == 1), None)
