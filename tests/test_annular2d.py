@@ -49,13 +49,23 @@ def test_difference_to_1d_shrinks_under_refinement():
     assert default < 0.75 * coarse
 
 
+def convergence_order(h) -> float:
+    """The order q of ``r_{k+1} ~ C r_k^q`` from the last three residuals: the ratio of the
+    last two log-reductions (1 for linear, 2 for quadratic convergence; free of ``C``)."""
+    return float(np.log(h[-1] / h[-2]) / np.log(h[-2] / h[-3]))
+
+
 def test_newton_converges_quadratically():
+    """Measured (default mesh): Newton residuals 1.747e-3, 5.770e-5, 1.680e-7, 1.360e-12
+    after the Stokes start: orders 1.71, then 2.01 on the last pair; coarse mesh 1.72, 1.84,
+    1.94. A linear or superlinear (1.5) tail fails the order bound."""
     rec = solve("default").record
     assert rec.converged
     h = rec.residual_history
     assert h[-1] < 1e-9
-    # quadratic tail: each of the last steps squares the error (up to a constant)
-    assert h[-1] < 10 * h[-2] ** 1.5
+    assert h[-3] > h[-2] > h[-1] > 1e-15  # the Newton tail, above round-off
+    assert convergence_order(h) > 1.8
+    assert convergence_order(h) == pytest.approx(2.01, abs=0.05)  # what we measured
 
 
 def test_wall_stress_ratio_from_torque_matches_1d():

@@ -56,8 +56,11 @@ def test_creep_force_three_ways(creep):
     assert f["traction"] == pytest.approx(2.0, rel=0.03)
 
 
-def test_speed_control_at_a_creep_speed_gives_its_force(creep):
-    """The inverse map in creep: speed control at V(1.5), started from the F = 2 state."""
+def test_speed_control_from_a_neighbouring_creep_state_gives_its_force(creep):
+    """The inverse map in creep, from a neighbouring state (not a consistency check at the
+    state's own control): speed control at V(1.5), started from the F = 2 state, whose speed
+    is five times larger (test_creep_is_along_the_force_and_faster_than_linear), returns
+    F = 1.5."""
     pb, v = creep
     with trial(pb):
         pb.set_speed(-v[1.5])  # magnitude along the load direction
@@ -163,28 +166,38 @@ def test_ladder_work_is_in_the_record(creep):
         assert rec.factorizations > 0 and pb.record.factorizations == before + rec.factorizations
 
 
+NO_CREEP_FLOORS = (1e-2, 5e-3, 2.5e-3)  # g_min d/S at Omega = 0 (S = 1e-5, the creep runs' scale)
+
+
 def test_no_creep_without_the_wall_turning(creep):
-    """Omega = 0 at F = 0.75 F_c (F_c of this geometry, drag at 1e-7: REDUCED_CRITICAL_FORCE):
-    the intruder moves only through the fluidity floor, like a body in a viscous fluid of
-    viscosity P/g_min: its speed is proportional to the floor (V/g_min at floors 1e-2, 5e-3,
-    2.5e-3 agreed to 0.4% at F = 1.5), nowhere is mu above mu_s (no fluidity source), and at
-    the floor of the creep runs (1e-7 S) it would be over five decades below the creep speed
-    with the wall turning at 1e-5 (V_c at F = 1.5 < 0.75 F_c bounds it from below)."""
+    """Omega = 0 at F = 0.75 F_c = 1.774 (F_c of this geometry, drag at 1e-7:
+    REDUCED_CRITICAL_FORCE): the intruder moves only through the fluidity floor, like a body
+    in a viscous fluid of viscosity P/g_min. Three things are asserted: nowhere is mu above
+    mu_s (no fluidity source); the speed is proportional to the floor at the three floors
+    NO_CREEP_FLOORS, a factor 4 apart (V/g_min equal to 2 %; measured -1.2868, -1.2938,
+    -1.2990 d, i.e. 0.95 % apart); and, extrapolating that proportionality to the creep runs'
+    floor (1e-7 S), the speed there (1.3e-12) is over five decades below the creep speed with
+    the wall turning at 1e-5 (3.2e-7 at F = 1.5 < 1.774, a lower bound of the creep at
+    1.774)."""
     from ngf.config import Regularization
 
     _, v = creep
     force = 0.75 * REDUCED_CRITICAL_FORCE
-    speeds = {}
-    for floor in (1e-2, 5e-3):
+    per_floor = {}
+    for floor in NO_CREEP_FLOORS:
         run = intruder_run(L=8.0, force=1.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, **SMALL)
         run = run.model_copy(update={"wall_speed": 0.0, "regularization": Regularization(fluidity_floor=floor)})
         pb = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
         pb.cold_rest_solve(force)
         assert pb.forces()["multiplier"] == pytest.approx(force, rel=1e-10)
         assert pb.extremes()["max_stress_ratio"] < run.material.mu_s
-        speeds[floor] = pb.intruder_speed()
-    assert speeds[5e-3] / speeds[1e-2] == pytest.approx(0.5, rel=0.02)
-    at_creep_floor = speeds[1e-2] * 1e-7 / 1e-2
+        per_floor[floor] = pb.intruder_speed() / (floor * 1e-5)  # V/g_min [d], g_min = floor S/d
+    print("V/g_min at Omega = 0:", {f"{k:g}": f"{val:.5g}" for k, val in per_floor.items()})
+    ratios = np.array(list(per_floor.values()))
+    assert np.all(ratios < 0)  # along the force, against the wall direction
+    assert np.ptp(ratios) < 0.02 * np.abs(ratios).min()  # proportional to the floor
+    assert ratios == pytest.approx([-1.2868, -1.2938, -1.2990], rel=1e-3)  # what we measured
+    at_creep_floor = ratios[-1] * 1e-7 * 1e-5  # the proportionality extrapolated to g_min = 1e-7 S/d
     assert abs(at_creep_floor) < 1e-5 * abs(v[1.5])
 
 

@@ -101,9 +101,12 @@ def test_converged_state_is_physical(drag):
     assert ex["max_stress_ratio"] < pb.regularization.stress_ratio_cap * 0.98  # cap inactive
 
 
-def test_force_control_at_its_own_force_keeps_the_speed(drag):
-    """The force equation and the reported force are the same functional: force control at
-    the force of a converged speed-controlled state keeps that state's speed."""
+def test_force_control_started_at_its_own_state_is_consistent(drag):
+    """A consistency check, not an inverse-map check: force control at the force of a
+    converged speed-controlled state, started from that very state, keeps its speed (the
+    force equation and the reported force are the same functional). The check from a
+    neighbouring state is the xfail below (this geometry) and the slow test after it (the
+    paper's)."""
     from ngf.fem.drag_checks import force_control_check
 
     pb, _ = drag
@@ -131,6 +134,35 @@ def test_force_control_from_a_neighbour_returns_the_speed(drag):
         pb.solve_steady(label="force control")
         assert pb.forces()["multiplier"] == pytest.approx(at_1e3["force"], rel=1e-9)
         assert pb.intruder_speed() == pytest.approx(-1e-3, rel=1e-2)
+
+
+@pytest.mark.slow
+def test_force_control_from_the_neighbouring_speed_on_the_paper_geometry():
+    """The inverse map where it holds (docs/verification.md): on the paper's geometry
+    (``L/d = 24``, coarse mesh) force control at the force of the 1e-4 state of the drag
+    chain (two speeds a decade from 1e-2), started from the chain's previous state at
+    3.16e-4, comes back to 1e-4. ``ngf reproduce --full`` measured 4.1e-5 on the default
+    mesh (``docs/results/full/summary.json``, acceptance "force control"); slow: a cold drag
+    start and seven speed steps, minutes on one thread."""
+    from ngf.fem.drag_checks import force_control_check
+    from ngf.studies.drag import DEFAULT_SPEEDS
+
+    run = intruder_run(L=24.0, speed=1e-2, mesh="coarse")
+    pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: None)
+    pb.set_speed(1e-2)
+    pb.cold_drag_solve()
+    chain = [v for v in DEFAULT_SPEEDS if v >= 1e-4]
+    for v in chain[1:-1]:
+        walk_speed(pb, v)
+    previous = pb.state.vec.CreateVector()
+    previous.data = pb.state.vec
+    scale = pb.speed_scale
+    walk_speed(pb, 1e-4)
+    out = force_control_check(pb, previous, scale)
+    print(f"force control from {out['start_speed']:.4g}: returned {out['returned_speed']:.8g}, "
+          f"relative error {out['relative_error']:+.2e}")
+    assert out["start_speed"] == pytest.approx(10 ** -3.5, rel=1e-10)
+    assert abs(out["relative_error"]) < 1e-3
 
 
 def test_regularization_does_not_move_the_force(drag):
