@@ -1,10 +1,12 @@
 """The creep speed on the paper geometry does not depend on the regularization (slow: five
-cold creep solves on the coarse mesh, about 3 min each on one thread; ``pytest -m slow``).
+cold creep solves on the coarse mesh, minutes each on one thread; ``pytest -m slow``).
 
 The floors are relative to the wall speed; a wrong scaling (a floor in natural units, a
-smoothing that is felt) would move ``V_c`` at ``F = 0.75 F_c`` by far more than 1 %:
-measured 2026-12-14, +2.0e-4 / -1.9e-3 with the fluidity floor x0.1 / x10, below 1e-6 with
-the smoothing x0.5 / x2 (``docs/intruder.md``, the creep slope).
+smoothing that is felt) would move ``V_c`` at ``F = 0.75 F_c`` by far more than 1 %. The
+limits are the claims of docs/verification.md: under 2e-3 with the fluidity floor x0.1 /
+x10, under 1e-6 with the smoothing x0.5 / x2. Each case prints its shift; the raw output of
+a run (``pytest -m slow -s -v tests/test_paper_creep_regularization.py``) is committed in
+``docs/results/paper-creep-regularization.txt``.
 """
 
 import pytest
@@ -24,12 +26,18 @@ def creep_speed(**regularization) -> float:
 
 @pytest.fixture(scope="module")
 def base_speed():
-    return creep_speed()
+    speed = creep_speed()
+    print(f"\nbase: V_c = {speed:.8e}")
+    return speed
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("field, factor, within", [("fluidity_floor", 0.1, 1e-3), ("fluidity_floor", 10.0, 1e-2),
-                                                   ("smoothing", 0.5, 1e-4), ("smoothing", 2.0, 1e-4)])
+@pytest.mark.parametrize("field, factor, within", [("fluidity_floor", 0.1, 2e-3), ("fluidity_floor", 10.0, 2e-3),
+                                                   ("smoothing", 0.5, 1e-6), ("smoothing", 2.0, 1e-6)])
 def test_creep_speed_is_independent_of_the_regularization(base_speed, field, factor, within):
-    assert base_speed == pytest.approx(-2.248e-8, rel=2e-2)  # it creeps, against the wall
-    assert creep_speed(**{field: BASE[field] * factor}) == pytest.approx(base_speed, rel=within)
+    # it creeps, against the wall: -2.24818e-8 measured 2026-12-14, -2.24798e-8 on 2026-12-16
+    # (9e-5 apart, solver changes between them), docs/results/paper-creep-regularization.txt
+    assert base_speed == pytest.approx(-2.248e-8, rel=1e-3)
+    speed = creep_speed(**{field: BASE[field] * factor})
+    print(f"\n{field} x{factor:g}: V_c = {speed:.8e}, relative shift {speed / base_speed - 1:+.2e} (limit {within:g})")
+    assert speed == pytest.approx(base_speed, rel=within)
