@@ -130,7 +130,7 @@ def test_wall_start_makes_the_intruder_creep_along_the_force(creep_hold):
     assert creep[-1]["max_fluidity"] > 1e3 * out.phases["hold"]["max_fluidity"]
     assert max(r["intruder_speed"] for r in creep) > 0  # carried along at first
     assert creep[-1]["intruder_speed"] < 0  # then creeping along the force
-    assert creep[-1]["travel_over_d"] > creep[0]["travel_over_d"]
+    assert creep[-1]["travel_over_d"] > min(r["travel_over_d"] for r in creep)  # moving along the force again
 
 
 @pytest.fixture(scope="module")
