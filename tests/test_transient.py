@@ -241,3 +241,22 @@ def test_killed_run_resumes_from_its_checkpoint(tmp_path):
     assert resumed["time"] == pytest.approx(whole["time"], rel=1e-12)
     fresh = ta.run_transient(run, log=lambda m: None, checkpoint_dir=ck, restart=True, interval=0.0)
     assert not fresh["resumed_from_checkpoint"]
+
+
+def test_dynamic_fluidity_lags_and_reaches_the_same_steady_state(long_time):
+    """The dynamic form ``t0 dg/dt = ...`` (``fluidity_time``): the fluidity lags behind the
+    paper's instantaneous one just after yield, and the steady state does not depend on it."""
+    run, out = long_time
+    t0 = 10.0  # yield begins near t = 3.5 (wall travel 3.5e-5 d)
+    dyn = annular_history(run.model_copy(update={"stepping": run.stepping.model_copy(update={"fluidity_time": t0})}),
+                          log=lambda m: None)
+    assert dyn.phases["shear"]["ended"] == "steady"
+    final = dyn.stepper.history.rows[-1]["stress_ratio_wall"]
+    assert final == pytest.approx(out.stepper.history.rows[-1]["stress_ratio_wall"], abs=2e-5)
+
+    def fluidity_at(history, t):
+        rows = history.rows
+        times = np.array([r["time"] for r in rows])
+        return np.interp(t, times, [r["max_fluidity"] for r in rows])
+
+    assert fluidity_at(dyn.stepper.history, 6.0) < 0.7 * fluidity_at(out.stepper.history, 6.0)

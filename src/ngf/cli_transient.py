@@ -55,6 +55,8 @@ def _stepping(p) -> None:
     p.add_argument("--element", choices=("p2", "q1"), default="p2", help="p2: mixed P2/P1 + P2 fluidity")
     p.add_argument("--first-step", type=float, default=None, help="first step, travel S dt [d] (default 1e-7)")
     p.add_argument("--step-tolerance", type=float, default=None, help="local error per step (default 1e-2)")
+    p.add_argument("--fluidity-time", type=float, default=None,
+                   help="t0 of the dynamic fluidity equation t0 dg/dt = ... (default 0: the paper's, no time derivative)")
     p.add_argument("--steady-tolerance", type=float, default=None,
                    help="stop when steady to this over the last doubling of time (default 1e-4; 0: run it all)")
 
@@ -72,7 +74,8 @@ def _refuse_missing(args) -> None:
 def _sections(args) -> dict:
     steady = args.steady_tolerance
     stepping = _given(shear_modulus=args.shear_modulus, bulk_modulus=args.bulk_modulus, initial_state=args.initial_state,
-                      first_step=args.first_step, step_tolerance=args.step_tolerance)
+                      first_step=args.first_step, step_tolerance=args.step_tolerance,
+                      fluidity_time=args.fluidity_time)
     if steady is not None:
         stepping["steady_tolerance"] = steady or None
     return {"stepping": stepping}

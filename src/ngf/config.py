@@ -271,6 +271,9 @@ class TimeStepping(BaseModel):
     steady_tolerance: float | None = Field(
         1e-4, gt=0, lt=1, description="stop when the watched quantity changed by less than this (relative) over "
         "the last doubling of time, in (0, 1); none: run the whole duration")
+    fluidity_time: float = Field(
+        0.0, ge=0, le=1e12, description="t0 of the dynamic fluidity equation t0 dg/dt = A^2 lap g - |mu - mu_s| "
+        "(g - g_loc), in d sqrt(rho_s/P_a), in [0, 1e12]; 0: the paper's steady fluidity equation")
 
     @model_validator(mode="after")
     def _steps(self):

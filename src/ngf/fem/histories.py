@@ -36,7 +36,7 @@ class Outcome:
 def make_stepper(cell, run, log) -> TimeStepper:
     s = run.stepping
     control = StepControl(first_step=s.first_step, max_step=s.max_step, tolerance=s.step_tolerance)
-    return TimeStepper(cell, s.shear_modulus, s.bulk_modulus, control, log=log)
+    return TimeStepper(cell, s.shear_modulus, s.bulk_modulus, control, log=log, fluidity_time=s.fluidity_time)
 
 
 def start(stepper: TimeStepper, initial_state: str, hold_intruder=None) -> dict:

@@ -110,7 +110,7 @@ class TimeStepper:
     """
 
     def __init__(self, cell, shear_modulus: float, bulk_modulus: float, control: StepControl = StepControl(),
-                 settings=None, log=print):
+                 settings=None, log=print, fluidity_time: float = 0.0):
         from ngsolve import BND, CoefficientFunction, GridFunction, Integrate, Parameter, sqrt, x, y
         from ngsolve.comp import IntegrationRuleSpace
 
@@ -125,6 +125,9 @@ class TimeStepper:
         self.old_pressure = GridFunction(cell.space.components[P_])
         self.travel = Parameter(control.first_step)
         self.hold_fluidity = False
+        # the dynamic form t0 dg/dt = A^2 lap g - |mu - mu_s| (g - g_loc) (0: the paper's, no time derivative)
+        self.fluidity_time = fluidity_time
+        self.old_fluidity = GridFunction(cell.space.components[G_])
         r = sqrt(x * x + y * y)
         self.e_r = CoefficientFunction((x / r, y / r))
         self.lift = GridFunction(cell.space.components[U])
@@ -178,6 +181,9 @@ class TimeStepper:
             a += forms.fluidity_balance(step.law, step.stress_ratio(grad_u, P, G), P, G, phi, self.dx(region)).Compile()
             if cell.filled:
                 a += forms.rigid_fluidity(step.law, G, phi, region="intruder")
+            if self.fluidity_time > 0:  # t0 (G - G_n)/dt with dt = h/S
+                inverse = self.fluidity_time * step.law.speed_scale / self.travel
+                a += forms.pseudo_time(G, self.old_fluidity, phi, inverse)
         for term in cell.boundary_terms(u, w, trial, test):
             a += term
         return a
@@ -220,6 +226,9 @@ class TimeStepper:
             rec = self.newton().solve(label="compress")
         finally:
             self.hold_fluidity = False
+        # the dynamic form t0 dg/dt = A^2 lap g - |mu - mu_s| (g - g_loc) (0: the paper's, no time derivative)
+        self.fluidity_time = fluidity_time
+        self.old_fluidity = GridFunction(cell.space.components[G_])
         self.commit(increment)
         return rec
 
@@ -230,15 +239,18 @@ class TimeStepper:
         self._scratch.Interpolate(self.step_law().deviator(grad_u, st.components[P_], st.components[G_]))
         self.stored.vec.data = self._scratch.vec
         self.old_pressure.vec.data = st.components[P_].vec
+        self.old_fluidity.vec.data = st.components[G_].vec
         self.time += h / self.cell.law().speed_scale
 
     def snapshot(self) -> tuple[np.ndarray, ...]:
-        """Copies of what the next step reads: the state, the stored deviator, the pressure."""
+        """Copies of what the next step reads: the state (its fluidity is the last step's), the
+        stored deviator, the pressure."""
         return tuple(v.FV().NumPy().copy() for v in (self.cell.state.vec, self.stored.vec, self.old_pressure.vec))
 
     def restore(self, snapshot) -> None:
         for v, values in zip((self.cell.state.vec, self.stored.vec, self.old_pressure.vec), snapshot):
             v.FV().NumPy()[:] = values
+        self.old_fluidity.vec.data = self.cell.state.components[G_].vec
 
     # --- stepping -------------------------------------------------------------------------
 
