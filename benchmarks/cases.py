@@ -241,7 +241,8 @@ def transient_drag(mesh: str = "default", linear_solver: str = "auto", quiet: bo
 
 CASES = {"annular": annular, "drag": drag, "creep": creep, "creep-warm": creep_warm, "tiny": tiny,
          "transient-drag": transient_drag}
-PUBLIC = ("annular", "drag", "creep", "creep-warm", "transient-drag")  # `tiny` is for the tests
+PUBLIC = ("annular", "drag", "creep", "creep-warm")  # the default set; `tiny` is for the tests
+EXTRA = ("transient-drag",)  # run when named: it solves the case twice (time-stepped and steady)
 
 
 def environment() -> dict:

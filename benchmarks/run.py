@@ -9,7 +9,9 @@ Cases (``benchmarks/cases.py``): ``annular`` (2D, wall speed 1e-5), ``drag`` (L/
 V sqrt(rho_s/P_a) = 1e-7, Omega = 0, from cold), ``creep`` (L/d = 24, F = 0.75 F_c, wall
 speed 1e-5, cold from the annular state), ``creep-warm`` (the next force step, 0.85 F_c,
 warm from the creep state; it runs ``creep`` as its set-up and reports it too, so asking for
-both costs one creep solve). No case given: all four.
+both costs one creep solve). No case given: all four. Named only: ``transient-drag`` (L/d = 24,
+V = 1e-6, the time-stepped route from rest to a steady force, then the steady drag solve of
+the same case, two records side by side).
 
 Each case runs in a fresh Python process, so that its peak resident memory
 (``ru_maxrss``) is its own. For each case the report gives DOFs, elements, Newton iterations,
@@ -50,7 +52,8 @@ FIELDS = [  # (key, label, format) of the human-readable report
 
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("cases", nargs="*", metavar="CASE", help=f"any of {', '.join(cases.PUBLIC)} (default: all)")
+    p.add_argument("cases", nargs="*", metavar="CASE",
+                   help=f"any of {', '.join(cases.PUBLIC + cases.EXTRA)} (default: {', '.join(cases.PUBLIC)})")
     p.add_argument("--mesh", default="default", choices=["coarse", "default", "fine"], help="mesh preset")
     p.add_argument("--linear-solver", default="auto", choices=["auto", "pardiso", "umfpack", "sparsecholesky"],
                    help="auto: pardiso if MKL is installed, else umfpack")
@@ -71,7 +74,7 @@ def parse(argv=None) -> argparse.Namespace:
     known = set(cases.CASES)
     bad = [c for c in args.cases if c not in known]
     if bad:
-        p.error(f"unknown case(s) {', '.join(bad)}; choose from {', '.join(cases.PUBLIC)}")
+        p.error(f"unknown case(s) {', '.join(bad)}; choose from {', '.join(cases.PUBLIC + cases.EXTRA)}")
     args.cases = args.cases or list(cases.PUBLIC)
     return args
 

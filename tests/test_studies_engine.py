@@ -9,7 +9,7 @@ import pytest
 from ngf.api import intruder_run
 from ngf.studies.creep import summarize
 from ngf.studies.engine import creep_unit, finished, run_units
-from ngf.sweep.catalog import open_existing
+from ngf.sweep.catalog import Catalog, open_existing
 
 SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}
 SMALL_MESH = {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}
@@ -23,6 +23,7 @@ def family(wall_speed):
 def test_families_run_on_two_workers_and_resume(tmp_path):
     units = [family(1e-5), family(1e-4)]
     engine = {"serial": False, "n_workers": 2, "progress": False}
+    Catalog(tmp_path).close()  # an earlier reproduction's folder: its catalog, then its stale point
     stale = tmp_path / "cases" / "creep-W1e-05" / "F=9,W=1e-05"  # a point of an earlier configuration
     stale.mkdir(parents=True)
     (stale / "done.json").write_text("{}")
