@@ -87,7 +87,7 @@ def _result(run, out) -> Result:
         "timings": dict(st.record.timings), "config": run.model_dump(), **provenance(),
         "small_strain": _small_strain(run, rows, cell) if intruder else None,
     }
-    profile = _radial_profile(out, intruder)
+    profile = _radial_profile(out)
     writers = {"history.csv": lambda p: _write_history(p, rows), "history.png": lambda p: _plot_history(p, rows, intruder),
                "fields.pvd": lambda p: _write_series(out, p)}
     return Result(data, profile, writers)
@@ -101,7 +101,7 @@ def _small_strain(run, rows, cell) -> dict:
             "note": "small strain on a fixed mesh: the intruder's displacement is not applied to the mesh"}
 
 
-def _radial_profile(out, intruder: bool, n: int = 401) -> dict:
+def _radial_profile(out, n: int = 401) -> dict:
     """Velocity, fluidity and ``mu`` (of the stored stress) on the radius through ``(R_i, 0)``."""
     from .fem.transient import G_, RING, U
 
@@ -112,11 +112,10 @@ def _radial_profile(out, intruder: bool, n: int = 401) -> dict:
     S = cell.law().speed_scale
     u, _ = st.velocity_of(cell.state.components[U], cell.state.components[RING])
     mu = st.stress_ratio_field()
-    sample = cell.sample if intruder else (lambda cf, x, y, inside=False: np.asarray(cf(cell.mesh(x, y))).reshape(len(x), -1).squeeze())
-    v = np.asarray(sample(u[1], r, zero)) * S
+    v = np.asarray(cell.sample(u[1], r, zero)) * S  # on the x axis e_theta = e_y
     return {"r_over_d": r, "distance_over_d": r - g.inner_radius, "velocity_theta": v,
-            "fluidity": np.asarray(sample(cell.state.components[G_], r, zero)) * S,
-            "stress_ratio": np.asarray(sample(mu, r, zero))}
+            "fluidity": np.asarray(cell.sample(cell.state.components[G_], r, zero, inside=True)) * S,
+            "stress_ratio": np.asarray(cell.sample(mu, r, zero))}
 
 
 def _write_history(path: Path, rows) -> None:

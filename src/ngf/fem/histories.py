@@ -17,7 +17,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from ..config import TransientAnnularRun, TransientIntruderRun
+from .fields import block
 from .transient import P_, RING, U, AnnulusCell, StepControl, TimeStepper
 
 
@@ -53,7 +56,8 @@ def start(stepper: TimeStepper, initial_state: str, hold_intruder=None) -> dict:
     for i in (U, RING):
         st.components[i].vec[:] = 0.0
     mu = stepper.stress_ratio_field().vec.FV().NumPy()
-    pressure = st.components[P_].vec.FV().NumPy()
+    free = np.array(list(st.space.FreeDofs()), dtype=bool)[block(st.space, P_)]
+    pressure = st.components[P_].vec.FV().NumPy()[free]  # the bed's (not a rigid disc's unused DOFs)
     stepper.time = 0.0
     return {"initial_state": "compressed", "compress_newton_iterations": rec.iterations,
             "compressed_stress_ratio_max": float(mu.max()), "compressed_stress_ratio_mean": float(mu.mean()),

@@ -226,9 +226,6 @@ class TimeStepper:
             rec = self.newton().solve(label="compress")
         finally:
             self.hold_fluidity = False
-        # the dynamic form t0 dg/dt = A^2 lap g - |mu - mu_s| (g - g_loc) (0: the paper's, no time derivative)
-        self.fluidity_time = fluidity_time
-        self.old_fluidity = GridFunction(cell.space.components[G_])
         self.commit(increment)
         return rec
 
@@ -379,6 +376,11 @@ class AnnulusCell:
 
     def boundary_terms(self, u, w, trial, test) -> list:
         return []
+
+    def sample(self, cf, x, y, inside: bool = False) -> np.ndarray:
+        """``cf`` at the points ``(x, y)`` (as :meth:`IntruderProblem.sample`)."""
+        x, y = np.asarray(x, float).ravel(), np.asarray(y, float).ravel()
+        return np.asarray(cf(self.mesh(x, y))).reshape(len(x), -1).squeeze()
 
     def set_wall_velocity(self, wall_speed: float) -> None:
         """The inner wall's velocity ``wall_speed e_theta`` (normalized; 0 stops it)."""
