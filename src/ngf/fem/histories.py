@@ -122,6 +122,8 @@ class _Resume:
             return False
         st.restore([found.vectors[k] for k in ("state", "stored", "pressure")])
         self.meta = found.meta
+        if "previous" in found.vectors:
+            st.set_predictor_state(found.vectors["previous"], self.meta["previous_step"])
         st.time, st.history.rows = self.meta["time"], list(found.history)
         st.travel.Set(self.meta["step"])
         self.out.start, self.out.phases, self.out.resumed = self.meta["start"], self.meta["phases"], True
@@ -138,6 +140,9 @@ class _Resume:
         vectors = dict(zip(("state", "stored", "pressure"), stepper.snapshot()))
         meta = {"time": stepper.time, "step": stepper.next_step, "start": self.out.start,
                 "phases": self.out.phases, "travel": getattr(self.monitor, "travel", 0.0)}
+        predictor = stepper.predictor_state()
+        if predictor is not None:
+            vectors["previous"], meta["previous_step"] = predictor
         self.ck.save(vectors, meta, stepper.history.rows, force=force)
 
 

@@ -54,6 +54,7 @@ class StepControl:
     cut: float = 0.25
     easy_iterations: int = 4
     tolerance: float = 1e-3  # local error of the watched quantity per step (relative)
+    predictor: bool = True  # start each step's Newton from the linear extrapolation of the last two states
 
     def next_step(self, h: float, error: float, iterations: int) -> float:
         """The step after an accepted step ``h`` with local error ``error``."""
@@ -138,6 +139,7 @@ class TimeStepper:
         self.history = History()
         self.record = NewtonRecord()
         self._forms = {}
+        self._previous = None  # (x_{n-1}, h_n) of the predictor
 
     # --- the step's forms ---------------------------------------------------------------
 
@@ -206,6 +208,7 @@ class TimeStepper:
 
     def uniform_start(self) -> None:
         """At rest under the uniform pressure ``P_a``: ``S = 0``, ``P = 1``, ``g = 0``."""
+        self._previous = None
         self.stored.vec[:] = 0.0
         self.cell.state.vec[:] = 0.0
         self.cell.state.components[P_].Set(1.0)
@@ -227,6 +230,7 @@ class TimeStepper:
         finally:
             self.hold_fluidity = False
         self.commit(increment)
+        self._previous = None  # the compress step's velocity is no start for the next step
         return rec
 
     def commit(self, h: float) -> None:
@@ -248,19 +252,49 @@ class TimeStepper:
         for v, values in zip((self.cell.state.vec, self.stored.vec, self.old_pressure.vec), snapshot):
             v.FV().NumPy()[:] = values
         self.old_fluidity.vec.data = self.cell.state.components[G_].vec
+        self._previous = None
+
+    def predictor_state(self):
+        """``(x_{n-1} as an array, h_n)`` of the predictor, or None (checkpoints save it)."""
+        previous = self._previous
+        return None if previous is None else (previous[0].FV().NumPy().copy(), previous[1])
+
+    def set_predictor_state(self, values, h: float) -> None:
+        vec = self.cell.state.vec.CreateVector()
+        vec.FV().NumPy()[:] = values
+        self._previous = (vec, h)
 
     # --- stepping -------------------------------------------------------------------------
 
     def step(self, h: float) -> NewtonRecord:
-        """One step of travel ``h`` from the stored state; the state is restored on failure."""
-        saved = self.cell.state.vec.CreateVector()
-        saved.data = self.cell.state.vec
+        """One step of travel ``h`` from the stored state; the state is restored on failure.
+
+        With the predictor, Newton starts from ``x_n + (h/h_n)(x_n - x_{n-1})`` (the velocity,
+        pressure and fluidity of the last two steps extrapolated), not from ``x_n``: through
+        the yield transition the fields change by tens of per cent per step, and from ``x_n``
+        Newton needed damped iterations at every step (measured in docs/transient.md).
+        """
+        st = self.cell.state.vec
+        saved = st.CreateVector()
+        saved.data = st
         self.travel.Set(h)
+        previous = self._previous
+        if self.control.predictor and previous is not None:
+            st.data += (h / previous[1]) * saved
+            st.data -= (h / previous[1]) * previous[0]
+            if not self.cell.admissible(self.cell.state):
+                st.data = saved
         try:
-            return self.newton().solve(label=f"t={self.time + h / self.cell.law().speed_scale:.4g} (h={h:.3g})")
+            rec = self.newton().solve(label=f"t={self.time + h / self.cell.law().speed_scale:.4g} (h={h:.3g})")
         except ConvergenceError:
-            self.cell.state.vec.data = saved
+            st.data = saved
             raise
+        if previous is None:
+            self._previous = (saved, h)
+        else:
+            previous[0].data = saved
+            self._previous = (previous[0], h)
+        return rec
 
     def advance(self, until_time: float, monitor, watch: str, steady_tolerance: float | None = None,
                 on_step=None, since: float | None = None, first_step: float | None = None) -> str:
@@ -272,6 +306,8 @@ class TimeStepper:
         step control afresh (a phase that changes the loading: a wall starting is a jump).
         """
         c = self.control
+        if first_step is not None:
+            self._previous = None  # a jump in the loading: nothing to extrapolate from
         h = min(first_step if first_step is not None else float(self.travel.Get()), c.max_step)
         S = self.cell.law().speed_scale
         t_start = self.time if since is None else since
