@@ -1,0 +1,46 @@
+"""F against travel for the time-stepped drag on the paper geometry (L/d = 24, coarse, V = 1e-6),
+the steady value and the paper's 2.91 marked. Reads the run's history.csv (or, for a run still
+going, the history rows of its checkpoint) and writes paper-coarse-drag-1e-6.{csv,png} here.
+
+    python paper_drag_figure.py RUN_DIR
+"""
+import csv
+import json
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+STEADY = 2.455731946  # steady drag at 1e-6, L/d = 24, coarse: docs/results/full/fig_s2a.csv
+PAPER = 2.91  # the paper's F_c (ngf.studies constants)
+
+run = Path(sys.argv[1])
+if (run / "history.csv").exists():
+    rows = list(csv.DictReader(open(run / "history.csv")))
+    source = "history.csv (finished run)"
+else:
+    rows = json.loads((run / "checkpoint" / "checkpoint.json").read_text())["history"]
+    source = "checkpoint.json (the run still going: its rows so far)"
+X = [float(r["travel_over_d"]) for r in rows]
+F = [float(r["force_over_PaD"]) for r in rows]
+with open(HERE / "paper-coarse-drag-1e-6.csv", "w", newline="") as fh:
+    w = csv.writer(fh)
+    w.writerow(["travel_over_d", "force_over_PaD", "fluidity_at_intruder", "time"])
+    for r in rows:
+        w.writerow([r["travel_over_d"], r["force_over_PaD"], r["fluidity_at_intruder"], r["time"]])
+fig, ax = plt.subplots(figsize=(6, 4))
+ax.semilogx(X, F, ".-", label="time-stepped from rest (uniform P_a)")
+ax.axhline(STEADY, color="k", ls="--", label=f"steady solver {STEADY:.4f}")
+ax.axhline(PAPER, color="r", ls=":", label=f"paper F_c {PAPER}")
+ax.set_xlabel("intruder travel / d")
+ax.set_ylabel("F / (P_a D)")
+ax.set_title("drag, L/d = 24, coarse, V = 1e-6")
+ax.legend(fontsize=8)
+ax.grid(alpha=0.3, which="both")
+fig.tight_layout()
+fig.savefig(HERE / "paper-coarse-drag-1e-6.png", dpi=130)
+print(f"{len(rows)} rows from {source}; last travel {X[-1]:.3e} d, F {F[-1]:.5f} ({F[-1] / STEADY - 1:+.2%} of steady)")
