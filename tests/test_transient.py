@@ -191,7 +191,6 @@ def test_cli_writes_history_and_series(tmp_path):
 
 @pytest.mark.parametrize("argv, field", [
     (["transient", "intruder", "--speed", "1e-4", "--element", "q1"], "--element"),
-    (["transient", "intruder", "--speed", "1e-4", "--intruder-interior", "material"], "--intruder-interior"),
     (["transient", "intruder", "--speed", "1e-4", "--hold", "10"], "hold"),
     (["transient", "annular", "--shear-modulus", "-5"], "shear_modulus"),
     (["transient", "annular", "--steady-tolerance", "2"], "steady_tolerance"),
@@ -262,3 +261,42 @@ def test_dynamic_fluidity_lags_and_reaches_the_same_steady_state(long_time):
 
     lagged, instantaneous = fluidity_at(dyn.stepper.history, 6.0), fluidity_at(out.stepper.history, 6.0)
     assert abs(lagged - instantaneous) > 0.5 * instantaneous
+
+
+def _disc_mean_pressure(pb):
+    from ngsolve import Integrate
+
+    from ngf.fem.intruder import P_IN
+
+    region = pb.mesh.Materials("intruder")
+    return Integrate(pb.state.components[P_IN], pb.mesh, definedon=region) / pb.disc_area
+
+
+def test_granular_disc_keeps_its_mean_pressure():
+    """The disc meshed as granular material behind the ring (``material``, the paper's
+    supplement) has its own pressure: the ring's constraint force is a jump of the normal
+    stress. Its mean dilatation is the ring's normal motion, which integrates to zero, so its
+    mean pressure stays at the P_a it starts from while the drag loads it elastically."""
+    intruder = api.intruder_run(L=8.0, speed=1e-3, mesh_settings=SMALL_MESH, **SMALL, solver=QUIET,
+                                intruder_fluidity="material")
+    run = transient_intruder_run(intruder, travel=2e-6, stepping={"steady_tolerance": None})
+    out = intruder_history(run, log=lambda m: None)
+    pb, rows = out.cell, out.stepper.history.rows
+    assert len(rows) >= 3 and 0 < rows[0]["force_over_PaD"] < rows[-1]["force_over_PaD"]
+    assert _disc_mean_pressure(pb) == pytest.approx(1.0, abs=1e-8)
+    p = pb.state.vec.FV().NumPy()[pb.pressure_dofs()]
+    assert p.max() - p.min() > 1e-3  # and yet the pressure field is not uniform: the disc is loaded
+
+
+@pytest.mark.slow
+def test_granular_disc_drag_from_rest_reaches_the_steady_granular_disc():
+    """The time-stepped drag of the granular disc at V = 1e-3 from rest settles on the steady
+    solver's force for the same disc (measured 3.86792 against 3.86918, -0.03 %; the rigid
+    ``filled`` disc's steady force is 3.15715: docs/results/transient/interior_L8.txt)."""
+    intruder = api.intruder_run(L=8.0, speed=1e-3, mesh_settings=SMALL_MESH, **SMALL, solver=QUIET,
+                                intruder_fluidity="material")
+    out = intruder_history(transient_intruder_run(intruder, travel=0.1), log=lambda m: None)
+    assert out.phases["drag"]["ended"] == "steady"
+    steady = api.run_intruder(intruder, log=lambda m: None)
+    assert out.stepper.history.rows[-1]["force_over_PaD"] == pytest.approx(steady["force_over_PaD"], rel=1e-2)
+    assert steady["force_over_PaD"] > 1.1 * 3.15715  # not the rigid disc's

@@ -49,8 +49,9 @@ def _intruder_common(p, fluidity_flag: bool = True) -> None:
     p.add_argument("--mesh", default="default", help="mesh preset: coarse (0.23 d at the intruder), default (0.1 d), fine (0.07 d)")
     p.add_argument("--intruder-size", type=float, default=None, help="override: element size on the intruder [d]")
     if fluidity_flag:
-        p.add_argument("--intruder-fluidity", choices=("filled", "neumann"), default="filled",
-                       help="fluidity solved inside the disc (paper) or zero flux on its boundary")
+        p.add_argument("--intruder-fluidity", choices=("filled", "neumann", "material"), default="filled",
+                       help="the disc: filled (rigid, fluidity solved inside), neumann (a hole, zero flux on its "
+                       "boundary) or material (granular, behind the ring that carries the normal constraint)")
     p.add_argument("--fluidity-floor", type=float, default=None, help="g_min relative to the speed scale")
     p.add_argument("--smoothing", type=float, default=None, help="width of the |mu-mu_s| smoothing (default 1e-5)")
     p.add_argument("--max-iterations", type=int, default=None, help="Newton iteration cap per solve (default 30)")

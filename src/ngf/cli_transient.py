@@ -5,9 +5,8 @@ from __future__ import annotations
 
 from .errors import InputError
 
-INTERIORS = {"hole": "neumann", "filled": "filled"}  # --intruder-interior -> the steady variants
-NOT_YET = {"material": "the disc meshed as granular material behind the ring is not implemented yet",
-           "q1": "the Q1/P0 (mean-dilatation) element is not implemented yet; p2 is the mixed P2/P1 element"}
+INTERIORS = {"hole": "neumann", "filled": "filled", "material": "material"}  # --intruder-interior -> the steady variants
+NOT_YET = {"q1": "the Q1/P0 (mean-dilatation) element is not implemented yet; p2 is the mixed P2/P1 element"}
 
 
 def _restart(p) -> None:
@@ -32,7 +31,8 @@ def add_parser(sub, output_args, intruder_common) -> None:
     i.add_argument("--travel", type=float, default=1e-2, help="largest travel S t [d]: the intruder's in drag, the wall's in creep")
     i.add_argument("--hold", type=float, default=0.0, help="creep: time the force is held with the wall at rest")
     i.add_argument("--intruder-interior", choices=("hole", "filled", "material"), default="filled",
-                   help="the disc: a hole (zero fluidity flux), filled (rigid, fluidity solved inside; default)")
+                   help="the disc: a hole (zero fluidity flux), filled (rigid, fluidity solved inside; default), "
+                        "material (granular, behind the ring that carries the normal constraint: the paper's)")
     _material_cell(i)
     _stepping(i)
     _restart(i)

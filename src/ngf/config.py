@@ -207,8 +207,10 @@ class IntruderRun(BaseModel):
     speed: float | None = Field(None, gt=0, le=1, description="V sqrt(rho_s/P_a), in (0, 1]")
     force: float | None = Field(None, gt=0, le=50, description="F/(P_a D), in (0, 50]")
     wall_speed: float = Field(0.0, ge=0, le=1, description="Omega R_i sqrt(rho_s/P_a), in [0, 1]")
-    intruder_fluidity: Literal["filled", "neumann"] = Field(
-        "filled", description="fluidity solved inside the disc (paper) or zero flux on its boundary"
+    intruder_fluidity: Literal["filled", "neumann", "material"] = Field(
+        "filled", description="the disc: filled (rigid, fluidity solved inside; ngf's default), neumann (a hole, "
+        "zero fluidity flux on its boundary) or material (meshed as granular material behind the ring that "
+        "carries the normal constraint, the paper's supplement)"
     )
     sense: Literal[1, -1] = Field(
         1, description="1: the inner wall turns counter-clockwise, the load points clockwise (the paper); "

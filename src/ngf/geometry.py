@@ -46,12 +46,14 @@ def intruder_mesh(
     diameter: float,
     intruder_size: float,
     filled: bool,
+    interior_size: float | None = None,
 ):
     """Annulus with a circular intruder of ``diameter`` centred ``distance`` from the inner wall.
 
     ``intruder_size`` is the element size on the intruder boundary; Netgen's grading
     coarsens away from it. With ``filled`` the disc is meshed as region ``intruder`` (the
-    fluidity equation is solved inside), otherwise it is a hole.
+    fluidity equation is solved inside, or the disc is granular material), at ``interior_size``
+    (default twice ``intruder_size``); otherwise it is a hole.
     """
     import ngsolve
     from netgen.occ import Glue, OCCGeometry, WorkPlane
@@ -67,7 +69,7 @@ def intruder_mesh(
     granular.faces.name = "granular"
     if filled:
         disc.faces.name = "intruder"
-        disc.faces.maxh = intruder_size * 2
+        disc.faces.maxh = interior_size or intruder_size * 2
         shape = Glue([granular, disc])
     else:
         shape = granular

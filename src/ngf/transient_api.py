@@ -140,14 +140,14 @@ def _write_series(out, path: Path) -> None:
     """The snapshots as a ParaView time series (``.pvd`` and one ``.vtu`` each)."""
     from ngsolve import VTKOutput
 
-    from .fem.transient import G_, P_, RING, U
+    from .fem.transient import G_, RING, U
 
     st, cell = out.stepper, out.cell
     S = cell.law().speed_scale
     final = st.snapshot()
     u, _ = st.velocity_of(cell.state.components[U], cell.state.components[RING])
     mu = st.stress_ratio_field()
-    vtk = VTKOutput(ma=cell.mesh, coefs=[S * u, cell.state.components[P_], S * cell.state.components[G_], mu],
+    vtk = VTKOutput(ma=cell.mesh, coefs=[S * u, cell.pressure, S * cell.state.components[G_], mu],
                     names=["velocity", "pressure", "fluidity", "stress_ratio"], filename=str(Path(path).with_suffix("")),
                     subdivision=1)
     try:

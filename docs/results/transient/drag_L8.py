@@ -15,7 +15,7 @@ t0 = time.time()
 D = run.geometry.diameter
 def mon():
     from ngsolve import Integrate
-    f = Integrate(pb.applied_force_density(pb.state.components[0], pb.state.components[4], pb.state.components[5]), pb.mesh, definedon=pb.mesh.Boundaries("intruder")) / D
+    f = pb.force()
     return {"force_over_PaD": f, "max_fluidity": st.max_fluidity(), "fluidity_at_intruder": pb.fluidity_at_intruder()}
 why = st.advance(until_time=1e-1 / V, monitor=mon, watch="force_over_PaD", steady_tolerance=1e-4)
 for r in st.history.rows[::2]:

@@ -82,7 +82,7 @@ def rough_limit(pb: IntruderProblem, largest: float = 1e6, smallest: float = 1e-
             out.update(rough_force_over_PaD=None, error=str(exc), reached_coefficient=pb.friction.Get())
             return out
         n, m = specialcf.normal(2), pb.mesh
-        slip = pb.velocity - pb.state.components[SPEED] * pb.load_direction
+        slip = pb.velocity - pb.intruder_velocity(pb.state.components[SPEED])
         t_slip = slip - InnerProduct(slip, n) * n
         rms = np.sqrt(Integrate(InnerProduct(t_slip, t_slip), m, definedon=m.Boundaries("intruder")) / pb.intruder_length)
         out.update(rough_force_over_PaD=_force(pb), coefficient=largest,

@@ -142,20 +142,19 @@ def pseudo_time(G, G_old, phi, inverse_step, region=None):
     return inverse_step * (G - G_old) * phi * dx(definedon=region)
 
 
-def frictionless_contact(u, w, lam, kappa, normal, speed, direction, boundary="intruder"):
-    """Rigid frictionless intruder moving with ``speed`` along ``direction``.
+def frictionless_contact(u, w, lam, kappa, normal, velocity, boundary="intruder"):
+    """Rigid frictionless intruder moving with ``velocity`` (a vector).
 
-    ``int_G lam (w.n) + kappa (u.n - speed direction.n) ds``: no penetration, no tangential
+    ``int_G lam (w.n) + kappa (u.n - velocity.n) ds``: no penetration, no tangential
     traction; the multiplier ``lam`` is the normal traction ``n.sigma.n`` on the intruder.
     """
     from ngsolve import ds
 
-    un = InnerProduct(u, normal)
-    return (lam * InnerProduct(w, normal) + kappa * (un - speed * InnerProduct(direction, normal))) * ds(boundary)
+    return (lam * InnerProduct(w, normal) + kappa * InnerProduct(u - velocity, normal)) * ds(boundary)
 
 
-def surface_friction(u, w, normal, speed, direction, coefficient, boundary="intruder"):
-    """Navier slip on the intruder: ``int k (s - (s.n) n).w ds`` with the slip ``s = u - speed direction``.
+def surface_friction(u, w, normal, velocity, coefficient, boundary="intruder"):
+    """Navier slip on the intruder: ``int k (s - (s.n) n).w ds`` with the slip ``s = u - velocity``.
 
     The tangential traction is ``-k`` times the tangential slip: ``k = 0`` is the frictionless
     intruder of the paper, ``k -> inf`` a rough (no-slip) one. ngf uses it as a homotopy from
@@ -163,17 +162,21 @@ def surface_friction(u, w, normal, speed, direction, coefficient, boundary="intr
     """
     from ngsolve import ds
 
-    slip = u - speed * direction
+    slip = u - velocity
     tangential = slip - InnerProduct(slip, normal) * normal
     return coefficient * InnerProduct(tangential, w) * ds(boundary)
 
 
-def pressure_level(P, q, lam, nu, outer_length: float, boundary: str = "outer"):
-    """``mean_outer P = 1`` by a multiplier: ``int (lam q + (P - 1) nu) ds / |outer|``.
+def pressure_level(P, q, lam, nu, size: float, boundary: str = "outer", measure=None):
+    """``mean P = 1`` by a multiplier: ``int (lam q + (P - 1) nu) ds / |outer|``.
 
     The steady form of "the outer wall confines at ``P_a``": on a no-slip wall
     ``n.sigma.n = -P``, so its mean normal stress is ``-P_a`` exactly when ``mean P = 1``.
+    With ``measure`` (and ``size`` its measure) the mean is taken there instead: a granular
+    disc enclosed by the intruder's ring, whose incompressible steady flow leaves its pressure
+    level free, keeps the level ``P_a`` it starts from in the time-stepped route (its mean
+    dilatation is the ring's normal motion, zero).
     """
     from ngsolve import ds
 
-    return ((lam * q + (P - 1) * nu) / outer_length) * ds(boundary)
+    return ((lam * q + (P - 1) * nu) / size) * (ds(boundary) if measure is None else measure)

@@ -17,11 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from ..config import TransientAnnularRun, TransientIntruderRun
-from .fields import block
-from .transient import P_, RING, U, AnnulusCell, StepControl, TimeStepper
+from .transient import RING, SNAPSHOT, U, AnnulusCell, StepControl, TimeStepper
 
 
 @dataclass
@@ -56,9 +53,9 @@ def start(stepper: TimeStepper, initial_state: str, hold_intruder=None) -> dict:
     for i in (U, RING):
         st.components[i].vec[:] = 0.0
     mu = stepper.stress_ratio_field().vec.FV().NumPy()
-    free = np.array(list(st.space.FreeDofs()), dtype=bool)[block(st.space, P_)]
-    pressure = st.components[P_].vec.FV().NumPy()[free]  # the bed's (not a rigid disc's unused DOFs)
+    pressure = st.vec.FV().NumPy()[stepper.cell.pressure_dofs()]  # the bed's (not a rigid disc's unused DOFs)
     stepper.time = 0.0
+    stepper.travel.Set(stepper.control.first_step)  # the next step is the history's first, not the compress increment
     return {"initial_state": "compressed", "compress_newton_iterations": rec.iterations,
             "compressed_stress_ratio_max": float(mu.max()), "compressed_stress_ratio_mean": float(mu.mean()),
             "compressed_pressure_range": [float(pressure.min()), float(pressure.max())]}
@@ -116,11 +113,11 @@ class _Resume:
         if self.ck is None:
             return False
         st = self.out.stepper
-        sizes = {k: len(v) for k, v in zip(("state", "stored", "pressure"), st.snapshot())}
+        sizes = {k: len(v) for k, v in zip(SNAPSHOT, st.snapshot())}
         found = self.ck.load(sizes)
         if found is None:
             return False
-        st.restore([found.vectors[k] for k in ("state", "stored", "pressure")])
+        st.restore([found.vectors[k] for k in SNAPSHOT])
         self.meta = found.meta
         if "previous" in found.vectors:
             st.set_predictor_state(found.vectors["previous"], self.meta["previous_step"])
@@ -137,7 +134,7 @@ class _Resume:
     def save(self, stepper: TimeStepper, force: bool = False) -> None:
         if self.ck is None:
             return
-        vectors = dict(zip(("state", "stored", "pressure"), stepper.snapshot()))
+        vectors = dict(zip(SNAPSHOT, stepper.snapshot()))
         meta = {"time": stepper.time, "step": stepper.next_step, "start": self.out.start,
                 "phases": self.out.phases, "travel": getattr(self.monitor, "travel", 0.0)}
         predictor = stepper.predictor_state()
@@ -170,7 +167,7 @@ class IntruderMonitor:
 def intruder_history(run: TransientIntruderRun, log=print, checkpoint=None) -> Outcome:
     """Drag (speed given) or the creep protocol (force given); see the module docstring.
     ``checkpoint`` as for :func:`annular_history`: phases already done are not run again."""
-    from .intruder import IntruderProblem
+    from .intruder import SPEED, IntruderProblem
 
     r = run.intruder
     drag = r.speed is not None
@@ -188,7 +185,7 @@ def intruder_history(run: TransientIntruderRun, log=print, checkpoint=None) -> O
     if drag:
         pb.set_speed(r.speed)
         if not resumed:
-            pb.state.components[-1].vec[:] = pb.target_speed.Get()
+            pb.state.components[SPEED].vec[:] = pb.target_speed.Get()
         monitor.phase = "drag"
         ended = stepper.advance(run.travel / scale, monitor, "force_over_PaD", tol, on_step=hooks, since=0.0)
         out.phases["drag"] = {"ended": ended, "time": stepper.time}
@@ -219,7 +216,10 @@ def _hold_summary(stepper: TimeStepper, monitor: IntruderMonitor) -> dict:
 
 
 class _held:
-    """Speed control at zero for the compress step (the intruder held still), then restored."""
+    """The intruder in the compress step: held along the load (speed control at zero) and free
+    radially (no radial force), then restored. Held radially as well, the bed compressing
+    towards the rigid inner wall pulls away from the disc's wall side: at ``L/d = 8`` the
+    pressure there fell to 0.2 ``P_a``, at ``L/d = 24`` below zero (no admissible state)."""
 
     def __init__(self, problem):
         self.pb = problem
@@ -229,11 +229,12 @@ class _held:
         self.saved = (pb.force_control.Get(), pb.target_speed.Get(), pb.target_force.Get())
         pb.force_control.Set(0.0)
         pb.target_speed.Set(0.0)
+        pb.radial_free.Set(1.0)
 
     def __exit__(self, *exc):
         c, v, f = self.saved
         self.pb.force_control.Set(c)
         self.pb.target_speed.Set(v)
         self.pb.target_force.Set(f)
+        self.pb.radial_free.Set(0.0)
         return False
-

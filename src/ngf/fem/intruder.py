@@ -31,7 +31,7 @@ from . import forms
 from .fields import block, row_scale, set_boundary_values
 from .newton import Newton, NewtonRecord
 
-U, P_, G_, LAM_P, LAM_C, SPEED = range(6)  # component indices of the state
+U, P_, G_, LAM_P, LAM_C, SPEED, RADIAL, P_IN, LAM_IN = range(9)  # component indices (P_IN, LAM_IN: a granular disc's)
 
 
 @dataclass
@@ -49,27 +49,41 @@ class IntruderProblem:
     force_predictor: bool = False  # walk_force: secant predictor between force steps (benchmarks/)
 
     def __post_init__(self):
-        from ngsolve import CoefficientFunction, GridFunction, H1, NumberSpace, Parameter, VectorH1
+        from ngsolve import CoefficientFunction, FESpace, GridFunction, H1, NumberSpace, Parameter, VectorH1
 
         t0 = time.perf_counter()
-        g = self.run.geometry
-        self.filled = self.run.intruder_fluidity == "filled"
-        self.mesh = intruder_mesh(g, self.run.mesh, g.distance, g.diameter, self.run.mesh.intruder_size, self.filled)
+        g, size = self.run.geometry, self.run.mesh.intruder_size
+        self.filled = self.run.intruder_fluidity == "filled"  # a rigid disc, the fluidity solved inside
+        self.material = self.run.intruder_fluidity == "material"  # the disc granular, behind the ring
+        self.meshed_disc = self.filled or self.material
+        self.mesh = intruder_mesh(g, self.run.mesh, g.distance, g.diameter, size, self.meshed_disc,
+                                  interior_size=size if self.material else None)
         self.timings["mesh"] = time.perf_counter() - t0
         m = self.mesh
         granular = m.Materials("granular")
-        self.space = (
-            VectorH1(m, order=2, dirichlet="inner|outer", definedon=granular)
-            * H1(m, order=1, definedon=granular)
-            * H1(m, order=2)
-            * NumberSpace(m)  # steady: the pressure level's multiplier; time-stepped: the ring (ngf.fem.transient)
-            * H1(m, order=1, definedon=m.Boundaries("intruder"))
-            * NumberSpace(m, definedon=m.Boundaries("intruder"))
-        )
+        flowing = m.Materials("granular|intruder") if self.material else granular
+        spaces = [
+            VectorH1(m, order=2, dirichlet="inner|outer", definedon=flowing),
+            H1(m, order=1, definedon=granular),
+            H1(m, order=2),
+            NumberSpace(m),  # steady: the pressure level's multiplier; time-stepped: the ring (ngf.fem.transient)
+            H1(m, order=1, definedon=m.Boundaries("intruder")),
+            NumberSpace(m, definedon=m.Boundaries("intruder")),
+            NumberSpace(m, definedon=m.Boundaries("intruder")),  # radial speed: 0, or free in a compress step
+        ]
+        if self.material:
+            # the disc's own pressure: the ring's constraint force is a jump of the normal
+            # stress, which one continuous P1 pressure could not carry
+            spaces += [H1(m, order=1, definedon=m.Materials("intruder")), NumberSpace(m)]  # + its level's multiplier
+        self.space = FESpace(spaces)
+        self.pressure_components = (P_, P_IN) if self.material else (P_,)
+        self.steady_only = (LAM_IN,) if self.material else ()  # no unknown of a time step (ngf.fem.transient)
         self.state = GridFunction(self.space)
         self.centre = intruder_centre(g, g.distance)
         self.sense = float(self.run.sense)  # -1: wall and load reversed (mirror image)
         self.load_direction = CoefficientFunction((0.0, -self.sense))  # -sense e_theta at c = (R_c, 0)
+        self.radial_direction = CoefficientFunction((1.0, 0.0))  # e_r at c
+        self.radial_free = Parameter(0.0)  # 1: no radial force (compress step), 0: no radial motion
         self.inverse_step = Parameter(0.0)
         self.pressure_coupling = Parameter(1.0)
         self.regularization = self.run.regularization  # the one in use (continuation may relax it)
@@ -82,6 +96,7 @@ class IntruderProblem:
 
         self.outer_length = Integrate(1, m, definedon=m.Boundaries("outer"))
         self.intruder_length = Integrate(1, m, definedon=m.Boundaries("intruder"))
+        self.disc_area = Integrate(1, m, definedon=m.Materials("intruder")) if self.meshed_disc else 0.0
         self._scale_cache = None
 
     # --- the law and the forms ------------------------------------------------------------
@@ -92,7 +107,16 @@ class IntruderProblem:
 
     @property
     def pressure(self):
-        return self.state.components[P_]
+        return self.bed_pressure(self.state.components)
+
+    def bed_pressure(self, fields):
+        """The pressure the law sees, from a state's (or a trial's, a test's) components: the
+        bed's, plus a granular disc's own (each is zero outside its region)."""
+        return sum(fields[i] for i in self.pressure_components)
+
+    def set_pressure(self, value: float) -> None:
+        for i in self.pressure_components:
+            self.state.components[i].Set(value)
 
     @property
     def scaled_fluidity(self):
@@ -105,23 +129,28 @@ class IntruderProblem:
     def residual_form(self, pseudo_time: bool = False, frozen=None):
         """The steady residual; with ``frozen`` (a fluidity GridFunction) the linear start
         problem instead: Stokes with the viscosity ``1/G_eff`` of ``frozen``, ``G = frozen``."""
-        from ngsolve import BilinearForm
+        from ngsolve import BilinearForm, dx
 
         law = self.law()
-        (u, P, G, lp, lam, Vs), (w, q, phi, np_, kappa, zeta) = self.space.TnT()
+        trial, test = self.space.TnT()
+        (u, P_bed, G, lp), (w, q_bed, phi, np_) = trial[:4], test[:4]
+        P, q = self.bed_pressure(trial), self.bed_pressure(test)
         a = BilinearForm(self.space)
         if frozen is not None:
             a += forms.frozen_momentum(law, u, P, frozen, w) + forms.incompressibility(u, q)
             a += forms.hold(G, frozen, phi)
         else:
             a += (forms.momentum(law, u, P, G, w) + forms.incompressibility(u, q)).Compile()
-            a += forms.fluidity(law, u, P, G, phi, region="granular").Compile()
+            a += forms.fluidity(law, u, P, G, phi, region=None if self.material else "granular").Compile()
             if self.filled:
                 a += forms.rigid_fluidity(law, G, phi, region="intruder")
         if pseudo_time:
             a += forms.pseudo_time(G, self.old_fluidity, phi, self.inverse_step)
-        a += forms.pressure_level(P, q, lp, np_, self.outer_length)
-        for term in self.boundary_terms(u, w, *self.space.TnT()):
+        a += forms.pressure_level(P_bed, q_bed, lp, np_, self.outer_length)
+        if self.material:
+            a += forms.pressure_level(trial[P_IN], test[P_IN], trial[LAM_IN], test[LAM_IN], self.disc_area,
+                                      measure=dx(definedon=self.mesh.Materials("intruder")))
+        for term in self.boundary_terms(u, w, trial, test):
             a += term
         return a
 
@@ -131,22 +160,29 @@ class IntruderProblem:
         the time-stepped one (:mod:`ngf.fem.transient`, where ``u`` carries the ring's motion)."""
         from ngsolve import ds, specialcf
 
-        (*_, lam, Vs), (*_, kappa, zeta) = trial, test
+        (lam, Vs, Vr), (kappa, zeta, zeta_r) = trial[LAM_C:RADIAL + 1], test[LAM_C:RADIAL + 1]
         n = specialcf.normal(2)  # points into the granular material on the intruder
-        applied = self.applied_force_density(u, lam, Vs)
-        c = self.force_control
-        control = (c * (applied - self.target_force / self.intruder_length)
-                   + (1 - c) * (Vs - self.target_speed) / self.intruder_length) * zeta * ds("intruder")
-        return [forms.frictionless_contact(u, w, lam, kappa, n, Vs, self.load_direction),
-                forms.surface_friction(u, w, n, Vs, self.load_direction, self.friction), control]
+        velocity = self.intruder_velocity(Vs, Vr)
+        length, c, r = self.intruder_length, self.force_control, self.radial_free
+        control = (c * (self.applied_force_density(u, lam, velocity) - self.target_force / length)
+                   + (1 - c) * (Vs - self.target_speed) / length) * zeta * ds("intruder")
+        radial = (r * self.applied_force_density(u, lam, velocity, self.radial_direction)
+                  + (1 - r) * Vr / length) * zeta_r * ds("intruder")
+        return [forms.frictionless_contact(u, w, lam, kappa, n, velocity),
+                forms.surface_friction(u, w, n, velocity, self.friction), control, radial]
 
-    def applied_force_density(self, u, lam, Vs):
-        """Force per length on the intruder along ``e_F`` balancing the material's traction:
-        ``-(lam n + k s_t).e_F`` (normal multiplier plus Navier friction on the slip ``s``)."""
+    def intruder_velocity(self, Vs, Vr=0.0):
+        """``Vs e_F + Vr e_r``: along the load, and radially (zero but in a compress step)."""
+        return Vs * self.load_direction + Vr * self.radial_direction
+
+    def applied_force_density(self, u, lam, velocity, direction=None):
+        """Force per length on the intruder along ``direction`` (default ``e_F``) balancing the
+        material's traction: ``-(lam n + k s_t).e`` (normal multiplier plus Navier friction on
+        the slip ``s = u - velocity``)."""
         from ngsolve import InnerProduct, specialcf
 
-        n, e = specialcf.normal(2), self.load_direction
-        slip = u - Vs * e
+        n, e = specialcf.normal(2), self.load_direction if direction is None else direction
+        slip = u - velocity
         tangential = slip - InnerProduct(slip, n) * n
         return -lam * InnerProduct(n, e) - self.friction * InnerProduct(tangential, e)
 
@@ -160,9 +196,13 @@ class IntruderProblem:
             mass_p = LinearForm(q * dx(definedon=m.Materials("granular"))).Assemble().vec.FV().NumPy().copy()
             k = H1(m, order=1, definedon=m.Boundaries("intruder")).TestFunction()
             mass_c = LinearForm(k * ds("intruder")).Assemble().vec.FV().NumPy().copy()
-            self._scale_cache = (mass_p, mass_c)
-        mass_p, mass_c = self._scale_cache
-        return row_scale(self.space, {P_: mass_p, LAM_C: mass_c, LAM_P: 1.0, SPEED: 1.0})
+            fixed = {P_: mass_p, LAM_C: mass_c, LAM_P: 1.0, SPEED: 1.0, RADIAL: 1.0}
+            if self.material:
+                q = H1(m, order=1, definedon=m.Materials("intruder")).TestFunction()
+                fixed[P_IN] = LinearForm(q * dx(definedon=m.Materials("intruder"))).Assemble().vec.FV().NumPy().copy()
+                fixed[LAM_IN] = 1.0
+            self._scale_cache = fixed
+        return row_scale(self.space, self._scale_cache)
 
     def newton(self, form, settings=None):
         return Newton(form, self.state, self.space.FreeDofs(), self.row_scale(), settings or self.run.solver,
@@ -173,14 +213,17 @@ class IntruderProblem:
         v = state.vec.FV().NumPy()
         if not np.all(np.isfinite(v)):
             return False
-        p = v[block(self.space, P_)][self._pressure_dofs()]
+        p = v[self.pressure_dofs()]
         beta = self.pressure_coupling.Get()
         return bool((1 + beta * (p - 1)).min() > 0)
 
-    def _pressure_dofs(self):
+    def pressure_dofs(self) -> np.ndarray:
+        """Indices of the pressure DOFs in use (the bed's and a granular disc's)."""
         if getattr(self, "_pdofs", None) is None:
             free = np.array(list(self.space.FreeDofs()), dtype=bool)
-            self._pdofs = free[block(self.space, P_)]
+            index = np.arange(len(free))
+            self._pdofs = np.concatenate([index[block(self.space, i)][free[block(self.space, i)]]
+                                          for i in self.pressure_components])
         return self._pdofs
 
     # --- controls ---------------------------------------------------------------------------
@@ -216,7 +259,7 @@ class IntruderProblem:
         speed = self.target_speed.Get()
         st.components[U].Set(speed * self.load_direction * exp(-IfPos(dist, dist, 0) / decay_length))
         self.set_wall_velocity()
-        st.components[P_].Set(1.0)
+        self.set_pressure(1.0)
         st.components[SPEED].vec[:] = speed
         st.components[G_].Set(self.law().strain_rate(st.components[U]) / stress_ratio)
 
@@ -232,7 +275,7 @@ class IntruderProblem:
         st = self.state
         st.components[U].Set(self.sense * velocity)
         self.set_wall_velocity()
-        st.components[P_].Set(1.0)
+        self.set_pressure(1.0)
         st.components[G_].Set(fluidity)
         background = one_d.velocity(self.centre[0]) / self.speed_scale  # along the wall's motion, -e_F
         st.components[SPEED].vec[:] = -background
@@ -377,7 +420,7 @@ class IntruderProblem:
             raise ValueError("cold_rest_solve needs wall_speed = 0")
         self.set_wall_velocity()
         self.set_force(force_over_PaD)
-        self.state.components[P_].Set(1.0)
+        self.set_pressure(1.0)
         frozen = GridFunction(self.space.components[G_])  # G = 0: the floor alone
         total = self.newton(self.residual_form(frozen=frozen)).solve(label="stokes start (floor viscosity)")
         total.merge(self.pressure_coupling_path())
@@ -507,7 +550,8 @@ class IntruderProblem:
 
     # --- checkpoints (ngf.checkpoint) ------------------------------------------------------
 
-    PARAMETERS = ("inverse_step", "pressure_coupling", "friction", "force_control", "target_force", "target_speed")
+    PARAMETERS = ("inverse_step", "pressure_coupling", "friction", "force_control", "target_force", "target_speed",
+                  "radial_free")
 
     def snapshot(self) -> tuple[dict, dict]:
         """The converged state as plain data: ``(vectors, settings)``.
@@ -552,7 +596,8 @@ class IntruderProblem:
         from ngsolve import Integrate
 
         st = self.state
-        applied = self.applied_force_density(st.components[U], st.components[LAM_C], st.components[SPEED])
+        c = st.components
+        applied = self.applied_force_density(c[U], c[LAM_C], self.intruder_velocity(c[SPEED], c[RADIAL]))
         return Integrate(applied, self.mesh, definedon=self.mesh.Boundaries("intruder")) / self.run.geometry.diameter
 
     def forces(self) -> dict[str, float]:
@@ -568,9 +613,9 @@ class IntruderProblem:
         e = self.load_direction
         gamma = m.Boundaries("intruder")
         law = self.law()
-        (u, P, G, *_), (w, q, *_) = self.space.TnT()
+        (u, _, G, *_), (w, *_) = trial, test = self.space.TnT()
         a = BilinearForm(self.space)
-        a += forms.momentum(law, u, P, G, w)
+        a += forms.momentum(law, u, self.bed_pressure(trial), G, w)
         res = st.vec.CreateVector()
         a.Apply(st.vec, res)
         lift = GridFunction(self.space)
@@ -601,23 +646,23 @@ class IntruderProblem:
         return -float(self.state.components[SPEED].vec[0]) * self.speed_scale
 
     def fluidity_at_intruder(self) -> float:
-        """Normalized fluidity at the intruder centre (``filled``) or mean on its boundary."""
+        """Normalized fluidity at the intruder centre (a meshed disc) or mean on its boundary."""
         from ngsolve import Integrate
 
         G = self.state.components[G_]
-        if self.filled:
+        if self.meshed_disc:
             return float(G(self.mesh(*self.centre))) * self.speed_scale
         mean = Integrate(G, self.mesh, definedon=self.mesh.Boundaries("intruder")) / self.intruder_length
         return float(mean) * self.speed_scale
 
     def sample(self, cf, x, y, inside: bool = False) -> np.ndarray:
         """``cf`` at the points ``(x, y)``; NaN inside the disc unless ``inside`` and the disc
-        is meshed (``filled``): a ``neumann`` disc is a hole, with no mesh to evaluate on."""
+        is meshed (``filled``, ``material``): a ``neumann`` disc is a hole, with no mesh to evaluate on."""
         x, y = np.asarray(x, float).ravel(), np.asarray(y, float).ravel()
         cx, cy = self.centre
         # 1e-3 margin: the curved elements approximate the circle only to ~1e-5 d
         disc = (x - cx) ** 2 + (y - cy) ** 2 < (self.run.geometry.diameter / 2 * (1 + 1e-3)) ** 2
-        keep = ~disc if not (inside and self.filled) else np.ones_like(disc)
+        keep = ~disc if not (inside and self.meshed_disc) else np.ones_like(disc)
         out = np.full(x.shape, np.nan)
         out[keep] = np.asarray(cf(self.mesh(x[keep], y[keep]))).ravel()
         return out
@@ -660,7 +705,7 @@ class IntruderProblem:
         pts = self._sample_points()
         law = self.law()
         mu = np.asarray(law.stress_ratio(self.velocity, self.scaled_fluidity)(m(pts[:, 0], pts[:, 1]))).ravel()
-        p = self.state.vec.FV().NumPy()[block(self.space, P_)][self._pressure_dofs()]
+        p = self.state.vec.FV().NumPy()[self.pressure_dofs()]
         return {"max_stress_ratio": float(np.nanmax(mu)), "min_pressure": float(p.min())}
 
 

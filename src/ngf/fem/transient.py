@@ -13,7 +13,8 @@ the steady solver's pressure-level multiplier). The velocity is ``u = u_0 + U l`
 ``l`` gives the ring's balance, ``int sigma:grad l dx + P_a int_outer l.e_r ds = 0``.
 
 **Stored state**: the deviator ``S`` at the quadrature points (an ``IntegrationRuleSpace``;
-every volume integral of a step uses exactly those points) and the pressure of the last step.
+every volume integral of a step uses exactly those points) and the last accepted state (its
+pressure ``P_n``; its fluidity, for the dynamic fluidity form).
 
 **Step control**: a step is cut to a quarter when Newton fails or an iterate leaves the
 admissible range (``P <= 0``, as the paper's element cuts back when ``P`` or ``P + G dt g``
@@ -40,7 +41,8 @@ from . import evp, forms
 from .fields import block
 from .newton import Newton, NewtonRecord
 
-U, P_, G_, RING = range(4)  # components shared by every cell (intruder cells have two more)
+U, P_, G_, RING = range(4)  # components shared by every cell (intruder cells have two or three more)
+SNAPSHOT = ("state", "stored", "accepted")  # the vectors of TimeStepper.snapshot(), as checkpoints name them
 
 
 @dataclass(frozen=True)
@@ -105,7 +107,8 @@ class TimeStepper:
 
     The cell provides ``mesh``, ``space`` (components ``u_0, P, G, ring, ...``), ``state``,
     ``law()`` (the steady :class:`~ngf.fem.forms.ScaledLaw`: material, floors, speed scale),
-    ``filled`` (a meshed rigid disc with the fluidity solved inside), ``row_scale()``,
+    ``filled`` (a meshed rigid disc with the fluidity solved inside), ``bed_pressure(fields)``
+    (the pressure from the components: a granular disc has its own), ``row_scale()``,
     ``admissible(state)`` and ``boundary_terms(u, w, trial, test)`` (the intruder's contact
     and control; none for the annulus).
     """
@@ -123,12 +126,11 @@ class TimeStepper:
         self.measure_rules = quadrature.GetIntegrationRules()
         self.stored = GridFunction(quadrature**4)  # (S_xx, S_yy, S_xy, S_zz) at the quadrature points
         self._scratch = GridFunction(quadrature**4)
-        self.old_pressure = GridFunction(cell.space.components[P_])
+        self.accepted = GridFunction(cell.space)  # x_n: its pressure is P_n, its fluidity g_n
         self.travel = Parameter(control.first_step)
         self.hold_fluidity = False
         # the dynamic form t0 dg/dt = A^2 lap g - |mu - mu_s| (g - g_loc) (0: the paper's, no time derivative)
         self.fluidity_time = fluidity_time
-        self.old_fluidity = GridFunction(cell.space.components[G_])
         r = sqrt(x * x + y * y)
         self.e_r = CoefficientFunction((x / r, y / r))
         self.lift = GridFunction(cell.space.components[U])
@@ -171,11 +173,13 @@ class TimeStepper:
         cell, step = self.cell, self.step_law()
         trial, test = cell.space.TnT()
         (u, grad_u), (w, grad_w) = self.velocity_of(trial[U], trial[RING]), self.velocity_of(test[U], test[RING])
-        P, G, q, phi = trial[P_], trial[G_], test[P_], test[G_]
+        G, phi = trial[G_], test[G_]
+        # a disc's pressure and the bed's have disjoint supports: one volumetric law serves both
+        P, q, P_n = (cell.bed_pressure(f) for f in (trial, test, self.accepted.components))
         region = "granular" if cell.filled else None
         a = BilinearForm(cell.space)
         a += (evp.momentum(step, grad_u, P, G, grad_w, self.dx(region))
-              + evp.volumetric(step, grad_u, P, self.old_pressure, q, self.dx(region))).Compile()
+              + evp.volumetric(step, grad_u, P, P_n, q, self.dx(region))).Compile()
         a += InnerProduct(w, self.e_r) * ds("outer")  # P_a = 1 on the ring
         if self.hold_fluidity:
             a += G * phi * self.dx()
@@ -185,9 +189,11 @@ class TimeStepper:
                 a += forms.rigid_fluidity(step.law, G, phi, region="intruder")
             if self.fluidity_time > 0:  # t0 (G - G_n)/dt with dt = h/S
                 inverse = self.fluidity_time * step.law.speed_scale / self.travel
-                a += forms.pseudo_time(G, self.old_fluidity, phi, inverse)
+                a += forms.pseudo_time(G, self.accepted.components[G_], phi, inverse)
         for term in cell.boundary_terms(u, w, trial, test):
             a += term
+        for i in cell.steady_only:  # multipliers of the steady solver's constraints: zero here
+            a += trial[i] * test[i] * self.dx()
         return a
 
     def row_scale(self):
@@ -211,18 +217,24 @@ class TimeStepper:
         self._previous = None
         self.stored.vec[:] = 0.0
         self.cell.state.vec[:] = 0.0
-        self.cell.state.components[P_].Set(1.0)
-        self.old_pressure.vec.data = self.cell.state.components[P_].vec
+        self.cell.set_pressure(1.0)
+        self.accepted.vec.data = self.cell.state.vec
 
     def compressed_start(self, increment: float = 1e-9) -> NewtonRecord:
         """The paper's "compress" step: ``P_a`` applied to the ring of a stress-free bed in one
         elastic increment (the fluidity held at zero; walls and intruder at rest). ``increment``
-        is the step's travel, short enough that the fluidity floor relaxes nothing."""
+        is the step's travel, short enough that the fluidity floor relaxes nothing.
+
+        A granular disc (``cell.material``) starts at the hydrostatic ``P_a``, not stress-free:
+        the ring's constraint keeps it from being compressed (its mean dilatation is the ring's
+        normal motion, zero), and a stress-free granular disc has no strength at all."""
         self.stored.vec[:] = 0.0
-        self.old_pressure.vec[:] = 0.0
         st = self.cell.state
         st.vec[:] = 0.0
-        st.components[P_].Set(1.0)  # Newton's first iterate: admissible
+        self.accepted.vec[:] = 0.0
+        for i in self.cell.pressure_components[1:]:  # a granular disc's own pressure
+            self.accepted.components[i].Set(1.0)
+        self.cell.set_pressure(1.0)  # Newton's first iterate: admissible
         self.hold_fluidity = True
         self.travel.Set(increment)
         try:
@@ -237,22 +249,23 @@ class TimeStepper:
         """Accept the converged step: store the returned deviator and the pressure."""
         st = self.cell.state
         _, grad_u = self.velocity_of(st.components[U], st.components[RING])
-        self._scratch.Interpolate(self.step_law().deviator(grad_u, st.components[P_], st.components[G_]))
+        self._scratch.Interpolate(self.step_law().deviator(grad_u, self.cell.pressure, st.components[G_]))
         self.stored.vec.data = self._scratch.vec
-        self.old_pressure.vec.data = st.components[P_].vec
-        self.old_fluidity.vec.data = st.components[G_].vec
+        self.accepted.vec.data = st.vec
         self.time += h / self.cell.law().speed_scale
 
     def snapshot(self) -> tuple[np.ndarray, ...]:
-        """Copies of what the next step reads: the state (its fluidity is the last step's), the
-        stored deviator, the pressure."""
-        return tuple(v.FV().NumPy().copy() for v in (self.cell.state.vec, self.stored.vec, self.old_pressure.vec))
+        """Copies of what the next step reads: the state, the stored deviator, the accepted
+        state (:data:`SNAPSHOT`: a compressed start's accepted pressure is not the state's)."""
+        return tuple(v.FV().NumPy().copy() for v in self._snapshot_vectors())
 
     def restore(self, snapshot) -> None:
-        for v, values in zip((self.cell.state.vec, self.stored.vec, self.old_pressure.vec), snapshot):
+        for v, values in zip(self._snapshot_vectors(), snapshot):
             v.FV().NumPy()[:] = values
-        self.old_fluidity.vec.data = self.cell.state.components[G_].vec
         self._previous = None
+
+    def _snapshot_vectors(self):
+        return self.cell.state.vec, self.stored.vec, self.accepted.vec
 
     def predictor_state(self):
         """``(x_{n-1} as an array, h_n)`` of the predictor, or None (checkpoints save it)."""
@@ -338,7 +351,7 @@ class TimeStepper:
         """The stored in-plane stress ``-P I + S`` (valid at the quadrature points only)."""
         from ngsolve import Id
 
-        return -self.cell.state.components[P_] * Id(2) + evp.in_plane(self.stored)
+        return -self.cell.pressure * Id(2) + evp.in_plane(self.stored)
 
     def wall_stress_ratio(self) -> float:
         """``tau_w/P_a`` on the inner wall from the reaction torque of the stored stress."""
@@ -368,7 +381,7 @@ class TimeStepper:
             mass = BilinearForm(u * v * self.dx()).Assemble()
             self._l2 = (space, mass.mat.Inverse(inverse="sparsecholesky"))
         space, inverse = self._l2
-        P = self.cell.law().effective_pressure(self.cell.state.components[P_])
+        P = self.cell.law().effective_pressure(self.cell.pressure)
         f = LinearForm(evp.equivalent_shear_stress(self.stored) / P * space.TestFunction() * self.dx()).Assemble()
         mu = GridFunction(space)
         mu.vec.data = inverse * f.vec
@@ -380,6 +393,8 @@ class AnnulusCell:
     turning at ``wall_speed`` (Dirichlet), the ring outside; speed scale ``S = wall_speed``."""
 
     filled = False
+    pressure_components = (P_,)
+    steady_only = ()
 
     def __init__(self, run, log=print):
         from ngsolve import GridFunction, H1, LinearForm, dx
@@ -401,14 +416,29 @@ class AnnulusCell:
     def law(self) -> forms.ScaledLaw:
         return forms.ScaledLaw(self.run.material, self.run.regularization, self.speed_scale)
 
+    @property
+    def pressure(self):
+        return self.state.components[P_]
+
+    @staticmethod
+    def bed_pressure(fields):
+        return fields[P_]
+
+    def set_pressure(self, value: float) -> None:
+        self.state.components[P_].Set(value)
+
     def row_scale(self):
         from .fields import row_scale
 
         return row_scale(self.space, {P_: self._pressure_mass, RING: 1.0})
 
+    def pressure_dofs(self) -> np.ndarray:
+        rng = self.space.Range(P_)
+        return np.arange(rng.start, rng.stop)
+
     def admissible(self, state) -> bool:
         v = state.vec.FV().NumPy()
-        return bool(np.all(np.isfinite(v)) and v[block(self.space, P_)].min() > 0)
+        return bool(np.all(np.isfinite(v)) and v[self.pressure_dofs()].min() > 0)
 
     def boundary_terms(self, u, w, trial, test) -> list:
         return []

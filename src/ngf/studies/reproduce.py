@@ -5,8 +5,9 @@ the 1D solution); Fig. 2 (drag force against speed with the wall at rest; quick:
 on the coarse mesh, one speed a decade; full: ``L/d`` = 18, 24, 34 on the default mesh, two
 speeds a decade, plus Fig. S2a on the coarse and fine meshes); the creep figures 3, 4, 5
 (and in full mode S2b-c, S3) from creep families at ``F = 0.75 F_c`` with our own ``F_c``
-(:mod:`ngf.studies.creep_figures`). A figure whose solves fail is reported as failed, never
-replaced by a number.
+(:mod:`ngf.studies.creep_figures`); in full mode the paper's route, time-stepped drag one
+factor at a time (:mod:`ngf.studies.paper_route`). A figure whose solves fail is reported as
+failed, never replaced by a number.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from ..results import atomic_write_text, write_curves_csv, write_html
 from .creep import PAPER_CREEP_SLOPE, PAPER_LINEAR_UP_TO
 from .creep_figures import PAPER_FLUIDITY_RATIO
 from .drag import PAPER_CRITICAL_FORCE
+from .paper_route import ROUTE_SPEED, paper_route, route_report
 
 
 
@@ -259,8 +261,20 @@ def _report(summary: dict) -> str:
         "F_c by under 8 %).",
         "",
         *_creep_report(summary),
+        *route_report(summary.get("paper_route"), _steady_route_force(summary), PAPER_CRITICAL_FORCE),
+        *([f"**The paper's route failed:** {summary['paper_route_error']}", ""] if summary.get("paper_route_error") else []),
     ]
     return "\n".join(lines)
+
+
+def _steady_route_force(summary: dict) -> float | None:
+    """The steady drag force at the route's speed on its mesh (the coarse Fig. 2 chain)."""
+    chain = summary.get("fig_2", {}).get("cases", {}).get("L24-coarse")
+    if not chain:
+        return None
+    speeds = [float(v) for v in chain["speed"]]
+    hits = [i for i, v in enumerate(speeds) if abs(v / ROUTE_SPEED - 1) < 1e-9]
+    return float(chain["force_over_PaD"][hits[0]]) if hits else None
 
 
 def study_seconds(summary: dict) -> float:
@@ -268,7 +282,9 @@ def study_seconds(summary: dict) -> float:
     many runs of ``ngf reproduce`` computed them)."""
     chains = summary.get("fig_2", {}).get("cases", {}).values()
     families = (summary.get("creep") or {}).get("families", {}).values()
-    return float(sum(c["seconds"] for c in chains) + sum(f["seconds"] for f in families))
+    route = (summary.get("paper_route") or {}).values()
+    return float(sum(c["seconds"] for c in chains) + sum(f["seconds"] for f in families)
+                 + sum(r["seconds"] for r in route))
 
 
 def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True, engine: dict | None = None) -> dict:
@@ -306,6 +322,12 @@ def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True
         except ConvergenceError as exc:
             log(f"reproduce: creep figures failed: {exc}")
             summary["creep"], summary["creep_error"] = {}, str(exc)
+    if full:
+        try:
+            summary["paper_route"] = paper_route(out, log)
+        except ConvergenceError as exc:
+            log(f"reproduce: the paper's route failed: {exc}")
+            summary["paper_route_error"] = str(exc)
     summary["seconds"] = time.perf_counter() - t0
     summary["study_seconds"] = study_seconds(summary)
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
