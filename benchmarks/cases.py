@@ -113,7 +113,8 @@ def _annular_case(run, case: str, mesh: str, linear_solver: str, quiet: bool) ->
 
 
 def _intruder_outputs(pb) -> dict:
-    return {"intruder_speed": pb.intruder_speed(), "force_over_PaD": pb.forces()["multiplier"],
+    from ngf.fem import intruder_probes as probes
+    return {"intruder_speed": probes.intruder_speed(pb), "force_over_PaD": probes.forces(pb)["multiplier"],
             "L_over_d": pb.run.geometry.distance, "wall_speed": pb.run.wall_speed}
 
 
@@ -153,19 +154,21 @@ def _creep_problem(mesh: str, linear_solver: str, quiet: bool, run_overrides: di
 def creep(mesh: str = "default", linear_solver: str = "auto", quiet: bool = False, _keep: list | None = None,
           predictor: bool = False) -> list[dict]:
     """Creep: L/d = 24, F = 0.75 F_c, wall speed 1e-5, cold (1D annular state, Stokes start,
-    F = 0, force steps: ``IntruderProblem.cold_creep_solve``)."""
+    F = 0, force steps: ``intruder_paths.cold_creep_solve``)."""
+    from ngf.fem import intruder_probes as probes
     from ngf.fem.intruder import IntruderProblem
+    from ngf.fem.intruder_paths import cold_creep_solve
 
     run = _creep_problem(mesh, linear_solver, quiet)
     reset_totals()
     t0 = time.perf_counter()
     pb = IntruderProblem(run, speed_scale=run.wall_speed, log=_log(quiet), force_predictor=predictor)
-    pb.cold_creep_solve(run.force)
+    cold_creep_solve(pb, run.force)
     wall = time.perf_counter() - t0
     floor = one_factorization(pb.form(), pb.state, pb.space.FreeDofs(), linear_solver)
     out = _record(pb.record, wall, pb.timings["mesh"], floor, pb.space.ndof, pb.mesh.ne)
     out.update(case="creep", mesh=mesh, force_ratio=CREEP_RATIO, critical_force_over_PaD=CRITICAL_FORCE[mesh],
-               creep_speed_over_wall_speed=pb.intruder_speed() / WALL_SPEED, predictor=predictor,
+               creep_speed_over_wall_speed=probes.intruder_speed(pb) / WALL_SPEED, predictor=predictor,
                **_intruder_outputs(pb))
     if _keep is not None:
         _keep.append(pb)
@@ -177,7 +180,8 @@ def creep_warm(mesh: str = "default", linear_solver: str = "auto", quiet: bool =
     """The next force step, warm: from the converged `creep` state (0.75 F_c) to 0.85 F_c by
     ``walk_force``. The `creep` solve is the set-up and is reported as its own record first
     (so one process measures both; its peak memory is the shared one)."""
-    from ngf.fem.intruder import walk_force
+    from ngf.fem import intruder_probes as probes
+    from ngf.fem.intruder_paths import walk_force
     from ngf.fem.newton import NewtonRecord
 
     keep: list = []
@@ -193,7 +197,7 @@ def creep_warm(mesh: str = "default", linear_solver: str = "auto", quiet: bool =
     out = _record(pb.record, wall, 0.0, floor, pb.space.ndof, pb.mesh.ne)
     out.update(case="creep-warm", mesh=mesh, force_ratio=WARM_RATIO, from_force_ratio=CREEP_RATIO,
                critical_force_over_PaD=CRITICAL_FORCE[mesh],
-               creep_speed_over_wall_speed=pb.intruder_speed() / WALL_SPEED, predictor=predictor,
+               creep_speed_over_wall_speed=probes.intruder_speed(pb) / WALL_SPEED, predictor=predictor,
                **_intruder_outputs(pb))
     return records + [out]
 

@@ -2,7 +2,7 @@
 
 Both routes use the same engine (forms, Newton, linear solver) and the same start: the 1D
 annular state with the intruder carried by the flow, then the linear Stokes start (the first
-two steps of ``IntruderProblem.cold_creep_solve``).
+two steps of ``intruder_paths.cold_creep_solve``).
 
 * **steady**: the rest of ``cold_creep_solve``: Newton at ``F = 0``, then force steps to
   ``F = 0.75 F_c`` with step control (``walk_force``).
@@ -74,19 +74,21 @@ def started(run, log):
 
 
 def steady(run, log) -> dict:
-    from ngf.fem.intruder import walk_force
+    from ngf.fem import intruder_probes as probes
+    from ngf.fem.intruder_paths import FIRST_FORCE_STEP, newton_else_pseudo_transient, walk_force
 
     pb = started(run, log)
     t0 = time.perf_counter()
-    rec = pb.newton_else_pseudo_transient("free intruder")
-    rec.merge(walk_force(pb, run.force, 0.5, pb.FIRST_FORCE_STEP))
+    rec = newton_else_pseudo_transient(pb, "free intruder")
+    rec.merge(walk_force(pb, run.force, 0.5, FIRST_FORCE_STEP))
     wall = time.perf_counter() - t0
     return {"route": "steady Newton", "wall_s": wall, "factorizations": rec.factorizations,
-            "newton_iterations": rec.iterations, "intruder_speed": pb.intruder_speed(),
-            "force_over_PaD": pb.forces()["multiplier"], "dofs": pb.space.ndof, "elements": pb.mesh.ne}
+            "newton_iterations": rec.iterations, "intruder_speed": probes.intruder_speed(pb),
+            "force_over_PaD": probes.forces(pb)["multiplier"], "dofs": pb.space.ndof, "elements": pb.mesh.ne}
 
 
 def pseudo_time(run, log, dtau: float, increments: int, v_tolerance: float, max_steps: int) -> dict:
+    from ngf.fem import intruder_probes as probes
     from ngf.fem.intruder import G_
     from ngf.fem.newton import NewtonRecord
 
@@ -101,7 +103,7 @@ def pseudo_time(run, log, dtau: float, increments: int, v_tolerance: float, max_
         pb.old_fluidity.vec.data = pb.state.components[G_].vec
         rec.merge(newton.solve(label=f"t={(k + 1) * dtau:g} F={force:.4g}"))
         steps = k + 1
-        speeds.append(pb.intruder_speed())
+        speeds.append(probes.intruder_speed(pb))
         if k + 1 > increments + 1:
             d1, d0 = speeds[-1] - speeds[-2], speeds[-2] - speeds[-3]
             rho = abs(d1 / d0) if d0 else 0.0
@@ -114,9 +116,9 @@ def pseudo_time(run, log, dtau: float, increments: int, v_tolerance: float, max_
     steady_residual = _steady_residual(pb)
     return {"route": "pseudo-time", "wall_s": wall, "factorizations": rec.factorizations,
             "newton_iterations": rec.iterations, "time_steps": steps, "steady": converged, "dtau": dtau,
-            "increments": increments, "intruder_speed": pb.intruder_speed(),
+            "increments": increments, "intruder_speed": probes.intruder_speed(pb),
             "steady_residual_at_end": float(steady_residual), "speed_history": speeds,
-            "force_over_PaD": pb.forces()["multiplier"]}
+            "force_over_PaD": probes.forces(pb)["multiplier"]}
 
 
 def _steady_residual(pb) -> float:

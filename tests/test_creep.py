@@ -9,7 +9,10 @@ import pytest
 
 from ngf.api import intruder_run
 from ngf.fem.drag_checks import trial
-from ngf.fem.intruder import IntruderProblem, walk_force, walk_wall_speed
+from ngf.fem import intruder_probes as probes
+from ngf.fem.intruder import IntruderProblem
+from ngf.fem.intruder_paths import (amplitude_path, cold_creep_solve, cold_rest_solve, free_intruder_solve,
+                                    walk_force, walk_force_by_speed, walk_wall_speed)
 
 SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}
 SMALL_MESH = {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}
@@ -20,11 +23,11 @@ REDUCED_CRITICAL_FORCE = 2.3656  # drag F/(P_a D) at V = 1e-7 on this geometry a
 def creep_ladder(wall_speed, forces=FORCES):
     run = intruder_run(L=8.0, force=1.0, wall_speed=wall_speed, mesh_settings=SMALL_MESH, **SMALL)
     pb = IntruderProblem(run, speed_scale=wall_speed, log=lambda m: None)
-    pb.cold_creep_solve(0.0)
-    speeds = {0.0: pb.intruder_speed()}
+    cold_creep_solve(pb, 0.0)
+    speeds = {0.0: probes.intruder_speed(pb)}
     for f in forces[1:]:
         walk_force(pb, f)
-        speeds[f] = pb.intruder_speed()
+        speeds[f] = probes.intruder_speed(pb)
     return pb, speeds
 
 
@@ -50,7 +53,7 @@ def test_creep_is_along_the_force_and_faster_than_linear(creep):
 
 def test_creep_force_three_ways(creep):
     pb, _ = creep
-    f = pb.forces()
+    f = probes.forces(pb)
     assert f["multiplier"] == pytest.approx(2.0, rel=1e-10)
     assert f["residual"] == pytest.approx(2.0, rel=1e-8)
     assert f["traction"] == pytest.approx(2.0, rel=0.03)
@@ -65,7 +68,7 @@ def test_speed_control_from_a_neighbouring_creep_state_gives_its_force(creep):
     with trial(pb):
         pb.set_speed(-v[1.5])  # magnitude along the load direction
         pb.solve_steady(label="speed control")
-        assert pb.forces()["multiplier"] == pytest.approx(1.5, rel=1e-6)
+        assert probes.forces(pb)["multiplier"] == pytest.approx(1.5, rel=1e-6)
 
 
 def test_creep_speed_is_rate_independent(creep):
@@ -82,7 +85,7 @@ def test_creep_speed_is_rate_independent(creep):
         walk_force(pb, 1.5)
         walk_wall_speed(pb, 1e-6)
         assert pb.run.wall_speed == 1e-6 and pb.speed_scale == 1e-6
-        slow = pb.intruder_speed()
+        slow = probes.intruder_speed(pb)
     assert (slow / 1e-6) / (v[1.5] / 1e-5) == pytest.approx(1.0, abs=0.05)
     assert slow / 1e-6 == pytest.approx(-0.03344, rel=1e-3)
 
@@ -123,9 +126,9 @@ def test_reversing_wall_and_force_reverses_the_creep(creep):
     _, v = creep
     run = intruder_run(L=8.0, force=1.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, sense=-1, **SMALL)
     pb = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
-    pb.cold_creep_solve(2.0)
-    assert pb.intruder_speed() == pytest.approx(v[2.0], rel=5e-3)
-    f = pb.forces()
+    cold_creep_solve(pb, 2.0)
+    assert probes.intruder_speed(pb) == pytest.approx(v[2.0], rel=5e-3)
+    f = probes.forces(pb)
     assert f["multiplier"] == pytest.approx(2.0) and f["traction"] == pytest.approx(2.0, rel=0.03)
     u = np.asarray(pb.velocity(pb.mesh(pb.centre[0] - 3.0, 0.0)))  # lab frame, between wall and intruder
     assert u.ravel()[1] < 0  # the material moves clockwise with the reversed wall
@@ -188,10 +191,10 @@ def test_no_creep_without_the_wall_turning(creep):
         run = intruder_run(L=8.0, force=1.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, **SMALL)
         run = run.model_copy(update={"wall_speed": 0.0, "regularization": Regularization(fluidity_floor=floor)})
         pb = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
-        pb.cold_rest_solve(force)
-        assert pb.forces()["multiplier"] == pytest.approx(force, rel=1e-10)
-        assert pb.extremes()["max_stress_ratio"] < run.material.mu_s
-        per_floor[floor] = pb.intruder_speed() / (floor * 1e-5)  # V/g_min [d], g_min = floor S/d
+        cold_rest_solve(pb, force)
+        assert probes.forces(pb)["multiplier"] == pytest.approx(force, rel=1e-10)
+        assert probes.extremes(pb)["max_stress_ratio"] < run.material.mu_s
+        per_floor[floor] = probes.intruder_speed(pb) / (floor * 1e-5)  # V/g_min [d], g_min = floor S/d
     print("V/g_min at Omega = 0:", {f"{k:g}": f"{val:.5g}" for k, val in per_floor.items()})
     ratios = np.array(list(per_floor.values()))
     assert np.all(ratios < 0)  # along the force, against the wall direction
@@ -205,7 +208,6 @@ def test_force_by_speed_walk_reaches_the_same_state(creep):
     """Above F = 2 the force is reached once by walking the speed (secant steps in log V,
     then force control) and once by force steps: the same steady state (measured: V at
     F = 2.3 equal to 6 digits, -5.24885e-6)."""
-    from ngf.fem.intruder import walk_force_by_speed
 
     pb, _ = creep
     speeds = []
@@ -213,8 +215,8 @@ def test_force_by_speed_walk_reaches_the_same_state(creep):
         with trial(pb):
             walk_force(pb, 2.0)
             walk(pb, 2.3)
-            assert pb.force_control.Get() == 1.0 and pb.forces()["multiplier"] == pytest.approx(2.3, rel=1e-10)
-            speeds.append(pb.intruder_speed())
+            assert pb.force_control.Get() == 1.0 and probes.forces(pb)["multiplier"] == pytest.approx(2.3, rel=1e-10)
+            speeds.append(probes.intruder_speed(pb))
     assert speeds[0] == pytest.approx(speeds[1], rel=1e-6)
     assert speeds[0] == pytest.approx(-5.24885e-6, rel=1e-4)
 
@@ -226,10 +228,10 @@ def test_amplitude_path_reaches_the_state_of_the_direct_start():
     2.6e-4 in the speed; docs/intruder.md, "nearby steady states"); the run's A is restored."""
     run = intruder_run(L=8.0, force=1.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, material={"A": 1.2}, **SMALL)
     direct = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
-    direct.free_intruder_solve()
+    free_intruder_solve(direct)
     walked = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
-    rec = walked.amplitude_path(1.2)
+    rec = amplitude_path(walked, 1.2)
     assert walked.run is run and rec.iterations > 0
-    assert walked.intruder_speed() == pytest.approx(direct.intruder_speed(), rel=1e-3)
+    assert probes.intruder_speed(walked) == pytest.approx(probes.intruder_speed(direct), rel=1e-3)
     g_walked, g_direct = (pb.state.components[2].vec.FV().NumPy() for pb in (walked, direct))
     assert np.max(np.abs(g_walked - g_direct)) < 1e-3 * np.max(np.abs(g_direct))

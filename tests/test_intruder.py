@@ -11,7 +11,9 @@ from ngf.api import intruder_run
 from ngf.cli import main
 from ngf.config import IntruderGeometry
 from ngf.errors import InputError
-from ngf.fem.intruder import G_, SPEED, U, IntruderProblem, walk_speed
+from ngf.fem import intruder_probes as probes
+from ngf.fem.intruder import G_, SPEED, U, IntruderProblem
+from ngf.fem.intruder_paths import cold_drag_solve, walk_speed
 
 SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}
 SMALL_MESH = {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}
@@ -27,14 +29,14 @@ def drag():
     run = intruder_run(L=8.0, speed=1e-2, mesh_settings=SMALL_MESH, **SMALL)
     pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: None)
     pb.set_speed(1e-2)
-    pb.cold_drag_solve()
+    cold_drag_solve(pb)
     caps = {"released_1e2": pb.regularization.stress_ratio_cap}
     walk_speed(pb, 2e-3)
     caps["at_2e3"] = pb.regularization.stress_ratio_cap
     state_2e3 = pb.state.vec.CreateVector()
     state_2e3.data = pb.state.vec
     walk_speed(pb, 1e-3)
-    at_1e3 = {"force": pb.forces()["multiplier"], "regularization": pb.regularization, "state_2e3": state_2e3,
+    at_1e3 = {"force": probes.forces(pb)["multiplier"], "regularization": pb.regularization, "state_2e3": state_2e3,
               "caps": caps}
     walk_speed(pb, 1e-4)
     return pb, at_1e3
@@ -83,12 +85,12 @@ def test_no_penetration_and_speed_sign(drag):
     gap = Integrate((InnerProduct(u, n) - InnerProduct(pb.load_direction, n)) ** 2, pb.mesh,
                     definedon=pb.mesh.Boundaries("intruder"))
     assert np.sqrt(gap / (2 * np.pi)) < 1e-3  # scaled units: the intruder speed is 1
-    assert pb.intruder_speed() == pytest.approx(-1e-4, rel=1e-10)  # against the wall direction
+    assert probes.intruder_speed(pb) == pytest.approx(-1e-4, rel=1e-10)  # against the wall direction
 
 
 def test_force_three_ways_agree(drag):
     pb, _ = drag
-    f = pb.forces()
+    f = probes.forces(pb)
     assert f["multiplier"] > 0
     assert f["residual"] == pytest.approx(f["multiplier"], rel=1e-8)
     assert f["traction"] == pytest.approx(f["multiplier"], rel=0.03)
@@ -96,7 +98,7 @@ def test_force_three_ways_agree(drag):
 
 def test_converged_state_is_physical(drag):
     pb, _ = drag
-    ex = pb.extremes()
+    ex = probes.extremes(pb)
     assert ex["min_pressure"] > 0
     assert ex["max_stress_ratio"] < pb.regularization.stress_ratio_cap * 0.98  # cap inactive
 
@@ -112,7 +114,7 @@ def test_force_control_started_at_its_own_state_is_consistent(drag):
     pb, _ = drag
     out = force_control_check(pb, pb.state.vec, pb.speed_scale, steps=1)
     assert out["returned_speed"] == pytest.approx(1e-4, rel=1e-8)
-    assert pb.force_control.Get() == 0.0 and pb.intruder_speed() == pytest.approx(-1e-4, rel=1e-12)  # restored
+    assert pb.force_control.Get() == 0.0 and probes.intruder_speed(pb) == pytest.approx(-1e-4, rel=1e-12)  # restored
 
 
 @pytest.mark.xfail(strict=True, reason="known open problem (issue 3, docs/intruder.md): the discrete drag problem "
@@ -132,8 +134,8 @@ def test_force_control_from_a_neighbour_returns_the_speed(drag):
             pb.state.components[i].vec.data *= 2.0
         pb.set_force(at_1e3["force"])
         pb.solve_steady(label="force control")
-        assert pb.forces()["multiplier"] == pytest.approx(at_1e3["force"], rel=1e-9)
-        assert pb.intruder_speed() == pytest.approx(-1e-3, rel=1e-2)
+        assert probes.forces(pb)["multiplier"] == pytest.approx(at_1e3["force"], rel=1e-9)
+        assert probes.intruder_speed(pb) == pytest.approx(-1e-3, rel=1e-2)
 
 
 @pytest.mark.slow
@@ -150,7 +152,7 @@ def test_force_control_from_the_neighbouring_speed_on_the_paper_geometry():
     run = intruder_run(L=24.0, speed=1e-2, mesh="coarse")
     pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: None)
     pb.set_speed(1e-2)
-    pb.cold_drag_solve()
+    cold_drag_solve(pb)
     chain = [v for v in DEFAULT_SPEEDS if v >= 1e-4]
     for v in chain[1:-1]:
         walk_speed(pb, v)
@@ -171,7 +173,7 @@ def test_regularization_does_not_move_the_force(drag):
     pb, _ = drag
     out = regularization_sensitivity(pb)
     assert abs(out["x0.5"]) < 5e-3 and abs(out["x2"]) < 5e-3
-    assert out["force_over_PaD"] == pytest.approx(pb.forces()["multiplier"], rel=1e-12)  # state restored
+    assert out["force_over_PaD"] == pytest.approx(probes.forces(pb)["multiplier"], rel=1e-12)  # state restored
 
 
 def test_rough_intruder_limit_is_reached_and_consistent(drag):
@@ -192,12 +194,12 @@ def test_rough_intruder_limit_is_reached_and_consistent(drag):
 
 def test_faster_drag_needs_more_force(drag):
     pb, _ = drag
-    f_slow = pb.forces()["multiplier"]
+    f_slow = probes.forces(pb)["multiplier"]
     saved = pb.state.vec.CreateVector()
     saved.data = pb.state.vec
     try:
         walk_speed(pb, 1e-3)
-        assert pb.forces()["multiplier"] > f_slow
+        assert probes.forces(pb)["multiplier"] > f_slow
     finally:
         pb.set_scale(1e-4)
         pb.set_speed(1e-4)
@@ -220,7 +222,7 @@ def test_neumann_variant_solves_and_reports(tmp_path):
     run = intruder_run(L=8.0, speed=1e-2, mesh_settings=SMALL_MESH, intruder_fluidity="neumann", **SMALL)
     pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: None)
     pb.set_speed(1e-2)
-    pb.cold_drag_solve()
+    cold_drag_solve(pb)
     res = intruder_result(pb)
     assert res["intruder_fluidity"] == "neumann" and res["force_over_PaD"] > 0
     r, g = res.profile["r_over_d"], res.profile["fluidity"]

@@ -136,14 +136,16 @@ def test_wall_start_makes_the_intruder_creep_along_the_force(creep_hold):
 @pytest.fixture(scope="module")
 def drag_steady():
     """Steady drag at V = 1e-3 on the reduced geometry (the steady solver's chain from 1e-2)."""
-    from ngf.fem.intruder import IntruderProblem, walk_speed
+    from ngf.fem import intruder_probes as probes
+    from ngf.fem.intruder import IntruderProblem
+    from ngf.fem.intruder_paths import cold_drag_solve, walk_speed
 
     run = api.intruder_run(L=8.0, speed=1e-2, mesh_settings=SMALL_MESH, **SMALL, solver=QUIET)
     pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: None)
     pb.set_speed(1e-2)
-    pb.cold_drag_solve()
+    cold_drag_solve(pb)
     walk_speed(pb, 1e-3)
-    return pb.force()
+    return probes.force(pb)
 
 
 def test_drag_from_rest_reaches_the_steady_force(drag_steady):

@@ -212,11 +212,12 @@ def _intruder_problem(run, log):
     """A converged intruder problem: drag (``Omega = 0``, speed control) or creep
     (``Omega > 0``, force control); other combinations are refused with an InputError."""
     from .errors import InputError
-    from .fem.intruder import IntruderProblem, walk_speed
+    from .fem.intruder import IntruderProblem
+    from .fem.intruder_paths import cold_creep_solve, cold_drag_solve, walk_speed
 
     if run.wall_speed > 0 and run.force is not None:
         pb = IntruderProblem(run, speed_scale=run.wall_speed, log=log)
-        pb.cold_creep_solve(run.force)
+        cold_creep_solve(pb, run.force)
         return pb
     if run.wall_speed != 0 or run.speed is None:
         raise InputError(
@@ -226,7 +227,7 @@ def _intruder_problem(run, log):
     start = max(run.speed, COLD_DRAG_SPEED)
     pb = IntruderProblem(run, speed_scale=start, log=log)
     pb.set_speed(start)
-    pb.cold_drag_solve()
+    cold_drag_solve(pb)
     if run.speed != start:
         walk_speed(pb, run.speed)
     return pb
@@ -234,27 +235,28 @@ def _intruder_problem(run, log):
 
 def intruder_result(pb) -> Result:
     """The Result of a converged intruder problem (any control)."""
+    from .fem import intruder_probes as probes
     from .fem.output import write_vtu
 
     run = pb.run
-    forces = pb.forces()
+    forces = probes.forces(pb)
     rec = pb.record
     data = {
         "converged": True, "control": "speed" if run.speed is not None else "force",
-        "intruder_speed": pb.intruder_speed(), "force_over_PaD": forces["multiplier"],
+        "intruder_speed": probes.intruder_speed(pb), "force_over_PaD": forces["multiplier"],
         "force_checks": forces, "wall_speed": run.wall_speed, "L_over_d": run.geometry.distance,
-        "intruder_fluidity": run.intruder_fluidity, "fluidity_at_intruder": pb.fluidity_at_intruder(),
-        **pb.extremes(), "stress_ratio_cap_active": None, "speed_scale": pb.speed_scale,
+        "intruder_fluidity": run.intruder_fluidity, "fluidity_at_intruder": probes.fluidity_at_intruder(pb),
+        **probes.extremes(pb), "stress_ratio_cap_active": None, "speed_scale": pb.speed_scale,
         "newton_iterations": rec.iterations, "residual_history": rec.residual_history,
         "convergence": rec.convergence(run.solver), "factorizations": rec.factorizations, "dofs": pb.space.ndof, "elements": pb.mesh.ne,
         "timings": {**pb.timings, **rec.timings}, "config": run.model_dump(), **provenance(),
     }
     data["stress_ratio_cap"] = pb.regularization.stress_ratio_cap
-    data["stress_ratio_cap_active"] = pb.cap_active(data["max_stress_ratio"])
+    data["stress_ratio_cap_active"] = probes.cap_active(pb, data["max_stress_ratio"])
     from .results import write_profile_csv
 
-    near = pb.near_field()
-    profile = pb.radial_profile()
+    near = probes.near_field(pb)
+    profile = probes.radial_profile(pb)
     title = f"F/(P_a D) = {data['force_over_PaD']:.4g}, V = {data['intruder_speed']:.3g}, wall {run.wall_speed:g}"
     writers = {
         "fields.vtu": lambda path: write_vtu(pb, path),
@@ -290,7 +292,7 @@ def drag_curve(run, speeds, log=_stderr, on_point=None, checks: bool = False, ch
     there (the same sequence of solves: the points before it are not recomputed or returned).
     """
     from .fem import drag_checks
-    from .fem.intruder import walk_speed
+    from .fem.intruder_paths import walk_speed
 
     speeds = sorted(speeds, reverse=True)
     first = run.model_copy(update={"speed": speeds[0]})
@@ -369,13 +371,13 @@ def creep_curve(run, forces=(), wall_speeds=(), log=_stderr, on_point=None, spee
     point continued from the previous one. ``on_point(result, ladder)`` gets each Result
     with ``ladder`` = ``"force"``, ``"wall_speed"`` or ``"base"``. Forces above
     ``speed_walk_above`` (near and above ``F_c``, where the creep speed changes by decades
-    per step) are reached by walking the speed (:func:`~ngf.fem.intruder.walk_force_by_speed`).
+    per step) are reached by walking the speed (:func:`~ngf.fem.intruder_paths.walk_force_by_speed`).
 
     ``checkpoint``: as for :func:`drag_curve`; it holds the last point's state and the base
     state (each side starts there), so a resumed family repeats no solve.
     """
     from .fem.drag_checks import trial
-    from .fem.intruder import walk_force, walk_force_by_speed, walk_wall_speed
+    from .fem.intruder_paths import walk_force, walk_force_by_speed, walk_wall_speed
 
     def to_force(pb, f):
         stiff = speed_walk_above is not None and f > speed_walk_above

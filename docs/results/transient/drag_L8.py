@@ -1,5 +1,6 @@
 import time, numpy as np, sys
 from ngf.api import intruder_run
+from ngf.fem import intruder_probes as probes
 from ngf.fem.intruder import IntruderProblem
 from ngf.fem.transient import TimeStepper, StepControl
 SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}
@@ -16,7 +17,7 @@ D = run.geometry.diameter
 def mon():
     from ngsolve import Integrate
     f = Integrate(pb.applied_force_density(pb.state.components[0], pb.state.components[4], pb.state.components[5]), pb.mesh, definedon=pb.mesh.Boundaries("intruder")) / D
-    return {"force_over_PaD": f, "max_fluidity": st.max_fluidity(), "fluidity_at_intruder": pb.fluidity_at_intruder()}
+    return {"force_over_PaD": f, "max_fluidity": st.max_fluidity(), "fluidity_at_intruder": probes.fluidity_at_intruder(pb)}
 why = st.advance(until_time=1e-1 / V, monitor=mon, watch="force_over_PaD", steady_tolerance=1e-4)
 for r in st.history.rows[::2]:
     print(f"X={r['time']*V:.3e} F {r['force_over_PaD']:.6f} gI {r['fluidity_at_intruder']:.3e} gmax {r['max_fluidity']:.3e}")

@@ -1,11 +1,13 @@
 import sys, time
 from ngf.api import intruder_run
-from ngf.fem.intruder import IntruderProblem, walk_speed
+from ngf.fem import intruder_probes as probes
+from ngf.fem.intruder import IntruderProblem
+from ngf.fem.intruder_paths import cold_drag_solve, walk_speed
 SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}
 SMALL_MESH = {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}
 run = intruder_run(L=8.0, speed=1e-2, mesh_settings=SMALL_MESH, **SMALL, solver={"progress": False})
 pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: None)
-pb.set_speed(1e-2); pb.cold_drag_solve()
+pb.set_speed(1e-2); cold_drag_solve(pb)
 for V in [1e-3, 1e-4, 1e-5]:
     walk_speed(pb, V)
-    print(V, pb.forces(), pb.fluidity_at_intruder(), flush=True)
+    print(V, probes.forces(pb), probes.fluidity_at_intruder(pb), flush=True)

@@ -16,6 +16,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..errors import ConvergenceError
+from . import intruder_probes as probes
 from .continuation import follow_path
 from .intruder import G_, SPEED, U, IntruderProblem
 
@@ -42,7 +43,7 @@ def trial(pb: IntruderProblem):
 
 
 def _force(pb: IntruderProblem) -> float:
-    return pb.forces()["multiplier"]
+    return probes.forces(pb)["multiplier"]
 
 
 def regularization_sensitivity(pb: IntruderProblem, factors=(0.5, 2.0)) -> dict:
@@ -86,7 +87,7 @@ def rough_limit(pb: IntruderProblem, largest: float = 1e6, smallest: float = 1e-
         t_slip = slip - InnerProduct(slip, n) * n
         rms = np.sqrt(Integrate(InnerProduct(t_slip, t_slip), m, definedon=m.Boundaries("intruder")) / pb.intruder_length)
         out.update(rough_force_over_PaD=_force(pb), coefficient=largest,
-                   tangential_slip=float(rms / abs(pb.state.components[SPEED].vec[0])), forces=pb.forces())
+                   tangential_slip=float(rms / abs(pb.state.components[SPEED].vec[0])), forces=probes.forces(pb))
     return out
 
 
@@ -96,13 +97,13 @@ def force_control_check(pb: IntruderProblem, start_state, start_scale: float, st
 
     Returns the speed it comes back to and the relative error against this state's speed.
     """
-    speed, force = abs(pb.intruder_speed()), _force(pb)
+    speed, force = abs(probes.intruder_speed(pb)), _force(pb)
     out = {"speed": speed, "force_over_PaD": force, "start_speed": None}
     with trial(pb):
         pb.state.vec.data = start_state
         for i in (U, G_, SPEED):  # the start in units of this state's scale
             pb.state.components[i].vec.data *= start_scale / pb.speed_scale
-        out["start_speed"] = abs(pb.intruder_speed())
+        out["start_speed"] = abs(probes.intruder_speed(pb))
         f0 = _force(pb)
         try:
             for k in range(1, steps + 1):
@@ -111,6 +112,6 @@ def force_control_check(pb: IntruderProblem, start_state, start_scale: float, st
         except ConvergenceError as exc:
             out.update(returned_speed=None, relative_error=None, error=str(exc))
             return out
-        returned = abs(pb.intruder_speed())
+        returned = abs(probes.intruder_speed(pb))
         out.update(returned_speed=returned, relative_error=returned / speed - 1)
     return out

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..config import TransientAnnularRun, TransientIntruderRun
+from . import intruder_probes as probes
 from .fields import block
 from .transient import P_, RING, U, AnnulusCell, StepControl, TimeStepper
 
@@ -159,11 +160,11 @@ class IntruderMonitor:
 
     def __call__(self) -> dict:
         pb, st = self.pb, self.stepper
-        speed = pb.intruder_speed()  # along the wall's motion
+        speed = probes.intruder_speed(pb)  # along the wall's motion
         self.travel += -speed * (st.time - self.last_time)  # backward Euler: the step's end speed
         self.last_time = st.time
-        return {"phase": self.phase, "travel_over_d": self.travel, "force_over_PaD": pb.force(),
-                "intruder_speed": speed, "fluidity_at_intruder": pb.fluidity_at_intruder(),
+        return {"phase": self.phase, "travel_over_d": self.travel, "force_over_PaD": probes.force(pb),
+                "intruder_speed": speed, "fluidity_at_intruder": probes.fluidity_at_intruder(pb),
                 "stress_ratio_wall": st.wall_stress_ratio(), "max_fluidity": st.max_fluidity()}
 
 

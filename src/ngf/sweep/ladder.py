@@ -65,7 +65,7 @@ class _Intruder:
         self.pb = None
 
     def solve(self, run, log):
-        from ..fem.intruder import walk_force, walk_speed, walk_wall_speed
+        from ..fem.intruder_paths import walk_force, walk_speed, walk_wall_speed
 
         pb, start = self.pb, "warm"
         mode = _mode(run)

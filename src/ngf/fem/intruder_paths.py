@@ -1,0 +1,385 @@
+"""How a converged intruder state is reached: the designed cold paths and the walks.
+
+Cold paths start from nothing (:func:`cold_drag_solve`, :func:`cold_creep_solve`,
+:func:`cold_rest_solve`) through homotopies that end at the model (pressure coupling
+``beta``, the nonlocal amplitude ``A``, pseudo time on the fluidity); walks continue a
+converged state in one parameter (force, speed, wall speed). They only drive the problem
+(:mod:`ngf.fem.intruder`, which holds the equations) through its controls, so a new
+strategy is a new function here and the equations stay where they are.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ConvergenceError
+from . import intruder_probes as probes
+from .intruder import G_, P_, SPEED, IntruderProblem
+from .newton import NewtonRecord
+
+
+def solve_pseudo_transient(problem: IntruderProblem, first_step: float = 0.1, max_steps: int = 60,
+                           label="ptc") -> NewtonRecord:
+    """Pseudo-transient continuation on the fluidity, then plain Newton.
+
+    One Newton step per pseudo-time step; the step ``dtau`` grows with the ratio of
+    successive residuals (switched evolution relaxation) until it exceeds 1e8, then the
+    steady system is solved by Newton to the tolerance. Like every step of a designed path,
+    not added to ``problem.record``: the path (``cold_*_solve``) adds its total once.
+    """
+    total = NewtonRecord()
+    augmented = problem.newton(problem.form(pseudo_time=True))
+    dtau, prev = first_step, None
+    saved = problem.state.vec.CreateVector()
+    for _ in range(max_steps):
+        problem.old_fluidity.vec.data = problem.state.components[G_].vec
+        problem.inverse_step.Set(1.0 / dtau)
+        saved.data = problem.state.vec
+        try:
+            rec = augmented.solve(label=f"{label}[dtau={dtau:.2g}]", max_iterations=1, require_convergence=False)
+        except ConvergenceError:
+            problem.state.vec.data = saved  # a failed pseudo step is retried four times shorter
+            dtau /= 4
+            if dtau < 1e-6 * first_step:
+                raise
+            continue
+        total.merge(rec)
+        rho = rec.residual_history[-1]
+        if rho < problem.run.solver.tolerance:  # converged in pseudo time: the steady solve finishes
+            break
+        if prev is not None and np.isfinite(rho):
+            dtau = min(dtau * max(min(prev / rho, 4.0), 0.5), 1e9)
+        prev = rho
+        if dtau >= 1e8:
+            break
+    problem.inverse_step.Set(0.0)
+    total.merge(problem.newton(problem.form()).solve(label=f"{label} newton"))
+    return total
+
+
+def newton_else_pseudo_transient(problem: IntruderProblem, label: str) -> NewtonRecord:
+    """Newton on the steady system; if it fails, pseudo-transient continuation from the
+    same start (:func:`solve_pseudo_transient`). Not added to ``problem.record``."""
+    saved = problem.state.vec.CreateVector()
+    saved.data = problem.state.vec
+    try:
+        return problem.newton(problem.form()).solve(label=f"{label} newton")
+    except ConvergenceError as exc:
+        problem.log(f"{label}: Newton failed ({exc}); pseudo-transient continuation")
+        problem.state.vec.data = saved
+        return solve_pseudo_transient(problem, label=f"{label} ptc")
+
+
+COLD_FLUIDITY_FLOOR = 1e-3  # relative floor of cold solves; lower floors are reached by continuation
+
+
+def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
+    """Drag (``Omega = 0``) from nothing: the designed continuation.
+
+    1. translation start (:meth:`IntruderProblem.translation_start`);
+    2. at pressure coupling ``beta = 0`` (viscosity and source see ``P_a``, not ``P``: a
+       pressure-insensitive nonlocal fluid, well posed), Newton, or if that fails
+       pseudo-transient continuation on the fluidity, then Newton;
+    3. ``beta`` walked from 0 to 1 (the model) with step control;
+    4. if the run asks for a fluidity floor below 1e-3 (relative), the floor is walked down
+       in ``log10`` with step control (a cold solve at 1e-4 fails in its first steps).
+
+    Without step 2 the Newton iterates drive the pressure behind the intruder through zero
+    (the Newtonian-like pressure field of a start is far from the frictional one) and the
+    line search stalls; see docs/intruder.md.
+    """
+    from .continuation import follow_path
+
+    target = problem.run.regularization
+    cold = min(max(target.fluidity_floor, COLD_FLUIDITY_FLOOR), 1e-2)
+    problem.regularization = target.model_copy(update={"fluidity_floor": cold})
+    problem.translation_start()
+    total = pressure_coupling_path(problem)
+    if target.fluidity_floor < cold:
+
+        def floor_at(log_floor):
+            problem.regularization = target.model_copy(update={"fluidity_floor": 10.0**log_floor})
+            return problem.newton(problem.form()).solve(label=f"g_min={10.0**log_floor:.2g}")
+
+        total.merge(follow_path(floor_at, problem.state, np.log10(cold), np.log10(target.fluidity_floor),
+                                first_step=1.0, min_step=1 / 16, log=problem.log))
+    problem.regularization = target
+    total.merge(release_cap(problem))
+    problem.record.merge(total)
+    return total
+
+
+def pressure_coupling_path(problem: IntruderProblem) -> NewtonRecord:
+    """From a start, Newton at pressure coupling ``beta = 0`` (pseudo-transient
+    continuation if that fails), then ``beta`` walked to 1 (the model) with step control."""
+    from .continuation import follow_path
+
+    problem.pressure_coupling.Set(0.0)
+    total = newton_else_pseudo_transient(problem, "beta=0")  # at beta = 0 plain Newton often suffices
+
+    def at(beta):
+        problem.pressure_coupling.Set(beta)
+        return problem.newton(problem.form()).solve(label=f"beta={beta:.3f}")
+
+    total.merge(follow_path(at, problem.state, 0.0, 1.0, first_step=0.25, min_step=1 / 512, log=problem.log))
+    return total
+
+
+def cold_rest_solve(problem: IntruderProblem, force_over_PaD: float) -> NewtonRecord:
+    """The wall at rest (``Omega = 0``) under force control: the regularized rest state.
+
+    Below ``F_c`` the steady model has no flow; only the fluidity floor ``g_min S`` (an
+    absolute rate here, ``S`` is fixed) lets the intruder move, as a viscous body in a
+    fluid of viscosity ``P/(g_min S)``. Path: the Stokes problem with the floor as the
+    fluidity (``G = 0`` frozen), then :func:`pressure_coupling_path`. Used to check that
+    without the wall's motion there is no creep (``tests/test_creep.py``).
+    """
+    from ngsolve import GridFunction
+
+    if problem.run.wall_speed != 0:
+        raise ValueError("cold_rest_solve needs wall_speed = 0")
+    problem.set_wall_velocity()
+    problem.set_force(force_over_PaD)
+    problem.state.components[P_].Set(1.0)
+    frozen = GridFunction(problem.space.components[G_])  # G = 0: the floor alone
+    total = problem.newton(problem.residual_form(frozen=frozen)).solve(label="stokes start (floor viscosity)")
+    total.merge(pressure_coupling_path(problem))
+    problem.record.merge(total)
+    return total
+
+
+FIRST_FORCE_STEP = 1 / 16  # F/(P_a D): loading the carried intruder is stiff at first
+REFERENCE_AMPLITUDE = 1.8  # the paper's A, at which the creep start is verified
+
+
+def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step: float = 0.5) -> NewtonRecord:
+    """Creep (``Omega > 0``, force control) from the intruder-free state: the designed path.
+
+    1. :meth:`IntruderProblem.creep_start` (the 1D annular solution, intruder carried by the flow);
+    2. the linear Stokes problem with that fluidity frozen (a velocity in equilibrium
+       with it; the interpolated one is not), intruder force-free;
+    3. Newton at ``F = 0`` (the intruder moves with the sheared material); if that fails
+       at a nonlocal amplitude other than the paper's, steps 1-3 at ``A = 1.8`` and then
+       ``A`` walked to the run's (:func:`amplitude_path`; at ``A = 0.9`` the direct
+       start stalls, the walk converges);
+    4. the force raised to ``force_over_PaD`` in ``F/(P_a D)`` steps of at most
+       ``first_step``, halved on failure, each from the last converged state; the first
+       step is ``FIRST_FORCE_STEP`` (on the paper geometry steps of 0.5, 0.25 and 0.125
+       from ``F = 0`` each stalled after 6-9 Newton iterations, 1/16 converged in 6).
+
+    With the wall turning, the fluidity is positive everywhere (no floor region), and
+    every state on the path is a steady creep state.
+    """
+    amplitude = problem.run.material.A
+    try:
+        total = free_intruder_solve(problem)
+    except ConvergenceError as exc:
+        if amplitude == REFERENCE_AMPLITUDE:
+            raise
+        problem.log(f"free intruder at A = {amplitude:g} failed ({exc}); continuing in A from "
+                    f"{REFERENCE_AMPLITUDE:g}")
+        total = amplitude_path(problem, amplitude)
+    problem.record.merge(total)
+    total.merge(walk_force(problem, force_over_PaD, first_step, FIRST_FORCE_STEP))  # adds itself to the record
+    return total
+
+
+def free_intruder_solve(problem: IntruderProblem) -> NewtonRecord:
+    """Steps 1-3 of :func:`cold_creep_solve`: the force-free intruder in the sheared bed."""
+    from ngsolve import GridFunction
+
+    problem.creep_start()
+    problem.set_force(0.0)
+    frozen = GridFunction(problem.space.components[G_])
+    frozen.vec.data = problem.state.components[G_].vec
+    total = problem.newton(problem.residual_form(frozen=frozen)).solve(label="stokes start")
+    total.merge(newton_else_pseudo_transient(problem, "free intruder"))  # PTC needed at L/d = 18 (coarse)
+    return total
+
+
+def amplitude_path(problem: IntruderProblem, amplitude: float, first_step: float = 0.3) -> NewtonRecord:
+    """The force-free intruder at the nonlocal amplitude ``A = amplitude``, continued from
+    the paper's ``A = 1.8`` in steps of at most ``first_step``, halved on failure."""
+    from .continuation import follow_path
+
+    run = problem.run
+
+    def at(A):
+        _set_amplitude(problem, A)
+        return problem.newton(problem.form()).solve(label=f"A={A:.4g}")
+
+    try:
+        _set_amplitude(problem, REFERENCE_AMPLITUDE)
+        total = free_intruder_solve(problem)
+        total.merge(follow_path(at, problem.state, REFERENCE_AMPLITUDE, amplitude, first_step,
+                                first_step / 64, log=problem.log))
+    finally:
+        problem.set_run(run)
+    return total
+
+
+def _set_amplitude(problem: IntruderProblem, amplitude: float) -> None:
+    material = problem.run.material.model_copy(update={"A": amplitude})
+    problem.set_run(problem.run.model_copy(update={"material": material}))
+
+
+def release_cap(problem: IntruderProblem, growth: float = 1.25, largest: float = 5.0) -> NewtonRecord:
+    """Raise the stress-ratio cap until it is inactive at the converged state, if possible.
+
+    The cap only guards Newton iterates against the non-elliptic range; a converged state
+    where it binds (``max mu >= 0.98 cap``: fast drag, where the local rheology gives large
+    ``mu`` in the low-pressure wake) is re-solved with the cap raised, in steps that shrink
+    on failure. If it cannot be released, the last converged state is kept and results
+    report ``stress_ratio_cap_active = true``: such a state is a solution of the capped
+    model, not of the NGF model, and is labelled so.
+    """
+    total, saved = NewtonRecord(), problem.state.vec.CreateVector()
+    active = probes.cap_active(problem)
+    if active:  # continuation goes on from this state (restore_capped)
+        problem.capped = (problem.state.vec.CreateVector(), problem.regularization)
+        problem.capped[0].data = problem.state.vec
+    while active and growth > 1.02:
+        cap = problem.regularization.stress_ratio_cap * growth
+        if cap > largest:
+            break
+        previous = problem.regularization
+        saved.data = problem.state.vec
+        problem.regularization = previous.model_copy(update={"stress_ratio_cap": cap})
+        try:
+            total.merge(problem.newton(problem.form()).solve(label=f"mu_cap={cap:.3g}"))
+        except ConvergenceError as exc:
+            problem.log(f"raising the stress-ratio cap to {cap:.3g} failed ({exc})")
+            problem.state.vec.data = saved
+            problem.regularization = previous
+            growth = np.sqrt(growth)
+        active = probes.cap_active(problem)
+    return total
+
+
+def restore_capped(problem: IntruderProblem) -> None:
+    """Back to the state at the base cap, if :func:`release_cap` raised it.
+
+    A raised cap lets ``mu`` grow in the fast wake (0.86 at ``V = 1e-2``, ``L/d = 18``,
+    0.1 d on the intruder) and the pressure there fall to 1e-3 ``P_a``: from such a state
+    every Newton step of the next speed drives a wake pressure negative. Continuation
+    therefore goes on from the state at the base cap; the released one is only reported.
+    """
+    capped = problem.capped
+    if capped is not None:
+        problem.state.vec.data = capped[0]
+        problem.regularization, problem.capped = capped[1], None
+
+
+def _walk(problem: IntruderProblem, set_parameter, start: float, stop: float, step: float, min_step: float,
+          label, initial_step: float | None = None, predictor: bool = False) -> NewtonRecord:
+    """Continue the converged state from ``start`` to ``stop`` in one parameter
+    (:func:`follow_path`): ``set_parameter(s)`` puts the problem at ``s``, then Newton on the
+    steady system. The work is added to ``problem.record`` (what results report)."""
+    from .continuation import follow_path
+
+    def at(s):
+        set_parameter(s)
+        return problem.newton(problem.form()).solve(label=label(s))
+
+    rec = follow_path(at, problem.state, start, stop, step, min_step, problem.log, initial_step, predictor)
+    problem.record.merge(rec)
+    return rec
+
+
+
+def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: float = 0.5,
+               initial_step: float | None = None) -> NewtonRecord:
+    """Force control: continue the current state to ``F/(P_a D)`` = ``force_over_PaD``.
+
+    Starts with a solve at the present target force; steps are at most ``first_step`` in
+    ``F/(P_a D)`` (the first one ``initial_step`` if given), halved on failure down to 1/64
+    of ``first_step``.
+    """
+    D = problem.run.geometry.diameter
+    current = problem.target_force.Get() / D if problem.force_control.Get() else 0.0
+    return _walk(problem, problem.set_force, current, force_over_PaD, first_step, first_step / 64,
+                 lambda f: f"F/(P_a D)={f:.4g}", initial_step, problem.force_predictor)
+
+
+
+def walk_force_by_speed(problem: IntruderProblem, force_over_PaD: float, decades_per_step: float = 0.5,
+                        close: float = 0.05, max_steps: int = 12) -> NewtonRecord:
+    """Force control across the stiff stretch near and above ``F_c``, where a few per cent in
+    ``F`` move the creep speed by decades and Newton in ``F`` stalls: the speed is walked
+    instead (speed control, the force free). Secant steps in ``log10 V`` on the creep curve
+    ``F(V)`` (monotone there), each at most ``decades_per_step`` and each continued from the
+    last converged state, until the next secant step would be shorter than ``close`` decades
+    (or ``F`` is within 1e-3 of the target); then force control at the target from there. (A
+    1 % force tolerance left 40 % in ``V`` to the force-controlled Newton near ``F_c``, where
+    ``F(V)`` is flat: 11 damped iterations.)
+
+    Falls back to :func:`walk_force` if the intruder does not move along the load.
+    """
+    from .continuation import follow_path
+
+    along = problem.state.components[SPEED].vec[0] * problem.speed_scale  # speed along e_F
+    if along <= 0:
+        return walk_force(problem, force_over_PaD)
+    rec = NewtonRecord()
+
+    def at(log_v):
+        problem.set_speed(10.0**log_v)
+        return problem.newton(problem.form()).solve(label=f"V={10.0**log_v:.3g} (speed control)")
+
+    target, x = force_over_PaD, float(np.log10(along))
+    rec.merge(at(x))
+    f, slope = probes.forces(problem)["multiplier"], None
+    for _ in range(max_steps):
+        if abs(f - target) <= 1e-3 * abs(target):
+            break
+        probe = np.sign(target - f) * decades_per_step / 2
+        dx = probe if slope is None or slope <= 0 else float(np.clip(slope * (target - f), -decades_per_step,
+                                                                     decades_per_step))
+        if dx != probe and abs(dx) < close:
+            break
+        rec.merge(follow_path(at, problem.state, x, x + dx, decades_per_step, decades_per_step / 32, problem.log))
+        f_new = probes.forces(problem)["multiplier"]
+        slope = dx / (f_new - f) if f_new != f else None
+        x, f = x + dx, f_new
+    problem.set_force(target)
+    rec.merge(problem.newton(problem.form()).solve(label=f"F/(P_a D)={target:.4g}"))
+    problem.record.merge(rec)
+    return rec
+
+
+
+def walk_wall_speed(problem: IntruderProblem, wall_speed: float, max_decades_per_step: float = 0.5) -> NewtonRecord:
+    """Creep at fixed force: continue a converged state to the wall speed ``wall_speed`` in
+    ``log10 W`` (scale ``S = W``; the scaled fields of the last state are the predictor)."""
+
+    def set_wall_speed(log_w):
+        w = 10.0**log_w
+        problem.run = problem.run.model_copy(update={"wall_speed": w})
+        problem.set_scale(w)
+
+    return _walk(problem, set_wall_speed, np.log10(problem.run.wall_speed), np.log10(wall_speed),
+                 max_decades_per_step, 1 / 64, lambda e: f"W={10.0**e:.3g}")
+
+
+
+def walk_speed(problem: IntruderProblem, speed: float, max_decades_per_step: float = 0.5) -> NewtonRecord:
+    """Speed control: continue a converged drag state to ``speed`` in ``log10 V``, adaptively.
+
+    The scaled fields (``u = v/V``, ``G = g/V``) of the last converged speed are the
+    predictor (at the base stress-ratio cap, :func:`restore_capped`); a failed
+    step is halved. The stress-ratio cap is then released if it binds.
+    """
+    restore_capped(problem)
+
+    def set_speed(log_v):
+        v = 10.0**log_v
+        problem.set_scale(v)
+        problem.set_speed(v)
+
+    current = np.log10(problem.target_speed.Get() * problem.speed_scale)
+    rec = _walk(problem, set_speed, current, np.log10(speed), max_decades_per_step, 1 / 64,
+                lambda e: f"V={10.0**e:.3g}")
+    released = release_cap(problem)
+    problem.record.merge(released)
+    rec.merge(released)
+    return rec

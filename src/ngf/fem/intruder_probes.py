@@ -1,0 +1,125 @@
+"""What is measured on a converged intruder state: the force on the intruder (three ways),
+its speed, the fluidity there, ``mu`` on the radius and near the intruder, the extremes of
+``mu`` and ``P``.
+
+Separate from the problem (:mod:`ngf.fem.intruder`) and from the paths that reach a state
+(:mod:`ngf.fem.intruder_paths`): a measurement reads the state and changes nothing, and
+every one of these is a function of the problem alone.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import forms
+from .fields import block
+from .intruder import G_, LAM_C, P_, SPEED, U, IntruderProblem
+
+
+def cap_active(problem: IntruderProblem, max_stress_ratio: float | None = None) -> bool:
+    """Whether the stress-ratio cap binds (``max mu >= 0.98 cap``); pass ``max mu`` if known."""
+    if max_stress_ratio is None:
+        max_stress_ratio = extremes(problem)["max_stress_ratio"]
+    return bool(max_stress_ratio >= 0.98 * problem.regularization.stress_ratio_cap)
+
+
+def force(problem: IntruderProblem) -> float:
+    """``F/(P_a D)`` along the load direction: the constraint force ``-int lam (n.e_F) ds``."""
+    from ngsolve import Integrate
+
+    st = problem.state
+    applied = problem.applied_force_density(st.components[U], st.components[LAM_C], st.components[SPEED])
+    m = problem.mesh
+    return Integrate(applied, m, definedon=m.Boundaries("intruder")) / problem.run.geometry.diameter
+
+
+def forces(problem: IntruderProblem) -> dict[str, float]:
+    """Applied force along the load direction, ``F/(P_a D)``, computed three ways.
+
+    ``multiplier``: ``-int lam (n.e_F) ds`` (the constraint force, the reported value);
+    ``residual``: the momentum residual tested with the lift of ``e_F`` on the intruder
+    (variationally consistent); ``traction``: ``-int (sigma n).e_F ds`` from the fields.
+    """
+    from ngsolve import BND, BilinearForm, GridFunction
+
+    D, m, st = problem.run.geometry.diameter, problem.mesh, problem.state
+    e = problem.load_direction
+    gamma = m.Boundaries("intruder")
+    law = problem.law()
+    (u, P, G, *_), (w, q, *_) = problem.space.TnT()
+    a = BilinearForm(problem.space)
+    a += forms.momentum(law, u, P, G, w)
+    res = st.vec.CreateVector()
+    a.Apply(st.vec, res)
+    lift = GridFunction(problem.space)
+    lift.components[U].Set(e, BND, definedon=gamma)
+    f_res = float(np.dot(res.FV().NumPy(), lift.vec.FV().NumPy()))
+    f_trac = _traction_force(problem, law)
+    return {"multiplier": force(problem), "residual": f_res / D, "traction": f_trac / D}
+
+
+def _traction_force(problem: IntruderProblem, law, points: int = 1440) -> float:
+    """``-int (sigma n).e_F ds`` by the trapezoid rule on the circle, fields evaluated
+    ``1e-3 D/2`` into the granular material: the curved elements approximate the circle
+    only to ~1e-5 d, and a point on the wrong side would see the rigid disc (no stress)."""
+    from ngsolve import Id, Sym, grad
+
+    a = problem.run.geometry.diameter / 2
+    theta = np.linspace(0, 2 * np.pi, points, endpoint=False)
+    nx, ny = np.cos(theta), np.sin(theta)
+    cx, cy = problem.centre
+    pts = problem.mesh(cx + a * (1 + 1e-3) * nx, cy + a * (1 + 1e-3) * ny)
+    u, P, G = problem.velocity, problem.pressure, problem.scaled_fluidity
+    sigma = -P * Id(2) + 2 * law.viscosity(u, P, G) * Sym(grad(u))
+    s = np.asarray(sigma(pts)).reshape(points, 2, 2)
+    traction_y = s[:, 1, 0] * nx + s[:, 1, 1] * ny  # (sigma n) . e_y ; e_F = -sense e_y
+    return problem.sense * float(np.sum(traction_y) * a * 2 * np.pi / points)
+
+
+def intruder_speed(problem: IntruderProblem) -> float:
+    """Normalized intruder speed, signed along the wall's direction of motion."""
+    return -float(problem.state.components[SPEED].vec[0]) * problem.speed_scale
+
+
+def fluidity_at_intruder(problem: IntruderProblem) -> float:
+    """Normalized fluidity at the intruder centre (``filled``) or mean on its boundary."""
+    from ngsolve import Integrate
+
+    G = problem.state.components[G_]
+    if problem.filled:
+        return float(G(problem.mesh(*problem.centre))) * problem.speed_scale
+    mean = Integrate(G, problem.mesh, definedon=problem.mesh.Boundaries("intruder")) / problem.intruder_length
+    return float(mean) * problem.speed_scale
+
+
+def radial_profile(problem: IntruderProblem, n: int = 401) -> dict[str, np.ndarray]:
+    """Fluidity and ``mu`` on the radial line from the inner wall through the intruder centre."""
+    g = problem.run.geometry
+    r = np.linspace(g.inner_radius, g.outer_radius, n)
+    zero = np.zeros_like(r)
+    fl = problem.sample(problem.state.components[G_], r, zero, inside=True) * problem.speed_scale
+    mu = problem.sample(problem.law().stress_ratio(problem.velocity, problem.scaled_fluidity), r, zero)
+    return {"r_over_d": r, "fluidity": fl, "stress_ratio": mu}
+
+
+def near_field(problem: IntruderProblem, half_width: float = 4.0, n: int = 121) -> dict[str, np.ndarray]:
+    """``mu`` on an ``n x n`` grid of the square ``c +- half_width`` (NaN inside the disc)."""
+    cx, cy = problem.centre
+    xs = np.linspace(cx - half_width, cx + half_width, n)
+    ys = np.linspace(cy - half_width, cy + half_width, n)
+    X, Y = np.meshgrid(xs, ys)
+    mu = problem.sample(problem.law().stress_ratio(problem.velocity, problem.scaled_fluidity), X, Y)
+    return {"x_over_d": X.ravel() - cx, "y_over_d": Y.ravel() - cy, "stress_ratio": mu}
+
+
+def extremes(problem: IntruderProblem) -> dict[str, float]:
+    """Largest stress ratio (to show the cap is inactive) and smallest pressure.
+
+    ``mu`` is sampled at the vertices and element centres of the granular region.
+    """
+    m = problem.mesh
+    pts = problem.granular_points()
+    law = problem.law()
+    mu = np.asarray(law.stress_ratio(problem.velocity, problem.scaled_fluidity)(m(pts[:, 0], pts[:, 1]))).ravel()
+    p = problem.state.vec.FV().NumPy()[block(problem.space, P_)][problem.pressure_dofs()]
+    return {"max_stress_ratio": float(np.nanmax(mu)), "min_pressure": float(p.min())}
