@@ -112,6 +112,25 @@ BAD_RUNS = [
     (["creep-curve", "--wall-speeds", "1e-5", "-1e-4", "--force-ratio", "0.75"], ["wall_speed", "-0.0001"]),
     (["creep-curve", "--wall-speeds", "1e-5", "--force-ratio", "0.75", "--critical-force", "-1"],
      ["critical_force", "-1"]),
+    # the material and cell knobs of every command that solves: the field and its range
+    (["intruder", "--speed", "1e-3", "--A", "0"], ["material.A", "0", "(0, 100)"]),
+    (["intruder", "--force", "1.8", "--wall-speed", "1e-5", "--mu-s", "1.5"], ["material.mu_s", "1.5", "(0, 1)"]),
+    (["intruder", "--speed", "1e-3", "--b", "0"], ["material.b", "(0, 100)"]),
+    (["intruder", "--speed", "1e-3", "--inner-radius", "0"], ["geometry.inner_radius", "> 0"]),
+    (["intruder", "--speed", "1e-3", "--outer-radius", "50"], ["geometry.outer_radius", "50", ">= inner_radius + 4"]),
+    (["intruder", "--speed", "1e-3", "--inner-radius", "10", "--outer-radius", "30"], ["geometry.distance", "24"]),
+    (["intruder", "--force-ratio", "0.75", "--wall-speed", "1e-5", "--A", "-1"], ["material.A", "-1"]),  # before F_c
+    (["drag-curve", "--A", "100"], ["material.A", "100", "(0, 100)"]),
+    (["drag-curve", "--outer-radius", "40"], ["geometry.outer_radius", "40"]),
+    (["creep-curve", "--forces", "1.0", "2.0", "--wall-speed", "1e-5", "--mu-s", "0"], ["material.mu_s", "(0, 1)"]),
+    (["creep-curve", "--force-ratios", "0.75", "--wall-speed", "1e-5", "--b", "200"], ["material.b", "200"]),
+    (["creep-curve", "--wall-speeds", "1e-5", "--force-ratio", "0.75", "--inner-radius", "-5"],
+     ["geometry.inner_radius", "-5"]),
+    (["transient", "intruder", "--speed", "1e-3", "--A", "0"], ["material.A", "(0, 100)"]),
+    (["transient", "intruder", "--speed", "1e-3", "--outer-radius", "50"], ["geometry.outer_radius", "50"]),
+    (["transient", "annular", "--mu-s", "1"], ["material.mu_s", "(0, 1)"]),
+    (["run", "no-such-file.toml"], ["config file", "no-such-file.toml"]),
+    (["run", "examples/quick-sweep.toml"], ["sweep", "run file"]),
     (["calibrate", "no-such-profile.csv"], ["profile", "no-such-profile.csv"]),
     (["calibrate", "examples/synthetic-profile.csv", "--mu-s", "-0.3"], ["material.mu_s", "-0.3"]),
     (["calibrate", "examples/synthetic-profile.csv", "--wall-speed", "0"], ["wall_speed"]),
@@ -186,11 +205,20 @@ def test_bad_run_exits_2_before_meshing(tmp_path, capsys, monkeypatch, no_solve,
     assert_bad_input(capsys, [*args, *extra], words, out)
 
 
-@pytest.mark.parametrize("text, words", BAD_FILES, ids=[t.replace("\n", "; ") for t, _ in BAD_FILES])
-def test_bad_run_file_exits_2(tmp_path, capsys, text, words):
+# ``ngf config check`` and ``ngf run`` refuse the same run files with the same message (a sweep
+# spec is no run file for ``ngf run``: BAD_RUNS)
+FILE_CHECKS = [(["config", "check"], t, w) for t, w in BAD_FILES] + [
+    (["run"], t, w) for t, w in BAD_FILES if "[sweep]" not in t]
+
+
+@pytest.mark.parametrize("command, text, words", FILE_CHECKS,
+                         ids=[f"{' '.join(c)}: {t.replace(chr(10), '; ')}" for c, t, _ in FILE_CHECKS])
+def test_bad_run_file_exits_2(tmp_path, capsys, no_solve, command, text, words):
     path = tmp_path / "run.toml"
     path.write_text(text)
-    assert_bad_input(capsys, ["config", "check", str(path)], words)
+    out = tmp_path / "out"
+    extra = ["--out", str(out), "--quiet"] if command == ["run"] else []
+    assert_bad_input(capsys, [*command, str(path), *extra], words, out)
 
 
 def test_every_problem_of_a_file_is_one_line(tmp_path, capsys):

@@ -106,3 +106,30 @@ def test_creep_curve_accepts_no_cache(chain, monkeypatch, tmp_path):
             "--out", str(tmp_path / "c"), "--quiet"]
     assert main(argv) == 0 and main(argv + ["--no-cache"]) == 0
     assert len(chain) == 2 and seen["fc"] == pytest.approx(2.2)
+
+
+def test_cli_force_ratio_with_other_knobs_does_not_reuse_a_cached_critical_force(chain, monkeypatch, tmp_path):
+    """``F_c`` is keyed on the material and cell flags: ``--force-ratio`` with another ``A``,
+    ``mu_s``, ``b`` or radius computes its own, on the run given; a repeat reads the cache."""
+    monkeypatch.setattr(api, "run_intruder", _fake_creep_result)
+    base = ["intruder", "--L", "8", "--force-ratio", "0.75", "--wall-speed", "1e-5", "--mesh", "coarse", "--quiet"]
+    knobs = [[], ["--A", "1.2"], ["--mu-s", "0.35"], ["--b", "0.8"], ["--inner-radius", "50"], ["--outer-radius", "150"],
+             ["--A", "1.2"]]
+    for i, extra in enumerate(knobs):
+        assert main([*base, *extra, "--out", str(tmp_path / f"o{i}")]) == 0
+    assert len(chain) == 6  # the repeat of --A 1.2 is read from the cache
+    first, a, mu_s, b, inner, outer = chain
+    assert (a.material.A, mu_s.material.mu_s, b.material.b) == (1.2, 0.35, 0.8) and first.material.A == 1.8
+    assert (inner.geometry.inner_radius, outer.geometry.outer_radius) == (50.0, 150.0)
+    data = json.loads((tmp_path / "o6" / "result.json").read_text())
+    assert data["critical_force_over_PaD"] == pytest.approx(2.2)  # the --A 1.2 value, not the paper material's
+
+
+def test_creep_curve_critical_force_sees_the_knobs(chain, monkeypatch, tmp_path):
+    from ngf.studies import creep
+
+    monkeypatch.setattr(creep, "creep_study", lambda run, out, **kw: {})
+    argv = ["creep-curve", "--L", "8", "--force-ratios", "0.75", "--wall-speed", "1e-5", "--mesh", "coarse",
+            "--A", "1.5", "--mu-s", "0.33", "--quiet"]
+    assert main([*argv, "--out", str(tmp_path / "c")]) == 0
+    assert len(chain) == 1 and (chain[0].material.A, chain[0].material.mu_s) == (1.5, 0.33)

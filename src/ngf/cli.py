@@ -20,6 +20,7 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from . import __version__, api, cli_transient, config  # noqa: E402
+from .cli_args import add_material_cell, given, material_cell_sections  # noqa: E402
 from .errors import ConvergenceError, InputError, is_storage_fault  # noqa: E402
 
 
@@ -27,11 +28,7 @@ def _annular_parser(sub) -> None:
     p = sub.add_parser("annular", help="steady annular shear without intruder (paper Fig. S1)")
     p.add_argument("--wall-speed", type=float, default=1e-5, help="Omega R_i sqrt(rho_s/P_a), in (0, 1]")
     p.add_argument("--dim", type=int, default=2, choices=(1, 2), help="1: axisymmetric, 2: finite elements")
-    p.add_argument("--A", type=float, default=1.8, help="nonlocal amplitude (default 1.8)")
-    p.add_argument("--mu-s", type=float, default=None, help="static yield stress ratio (default 0.3819)")
-    p.add_argument("--b", type=float, default=None, help="local rate sensitivity (default 0.9377)")
-    p.add_argument("--inner-radius", type=float, default=None, help="R_i/d (default 60)")
-    p.add_argument("--outer-radius", type=float, default=None, help="R_o/d (default 180)")
+    add_material_cell(p)
     p.add_argument("--mesh", default="default", help="mesh preset: coarse, default, fine")
     p.add_argument("--wall-size", type=float, default=None, help="override: element size at the inner wall [d]")
     p.add_argument("--outer-size", type=float, default=None, help="override: element size far away [d]")
@@ -48,6 +45,7 @@ def _intruder_common(p, fluidity_flag: bool = True) -> None:
     p.add_argument("--wall-speed", type=float, default=0.0, help="Omega R_i sqrt(rho_s/P_a), >= 0 (default 0: drag)")
     p.add_argument("--mesh", default="default", help="mesh preset: coarse (0.23 d at the intruder), default (0.1 d), fine (0.07 d)")
     p.add_argument("--intruder-size", type=float, default=None, help="override: element size on the intruder [d]")
+    add_material_cell(p)
     if fluidity_flag:
         p.add_argument("--intruder-fluidity", choices=("filled", "neumann"), default="filled",
                        help="fluidity solved inside the disc (paper) or zero flux on its boundary")
@@ -58,11 +56,13 @@ def _intruder_common(p, fluidity_flag: bool = True) -> None:
 
 
 def _intruder_sections(args) -> dict:
+    cell = material_cell_sections(args)
     sections = {
-        "geometry": _given(diameter=args.D),
+        "material": cell["material"],
+        "geometry": {**given(diameter=args.D), **cell["geometry"]},
         "intruder_fluidity": getattr(args, "intruder_fluidity", "filled"),
-        "regularization": _given(fluidity_floor=args.fluidity_floor, smoothing=args.smoothing),
-        "solver": _given(max_iterations=args.max_iterations, progress=not args.quiet),
+        "regularization": given(fluidity_floor=args.fluidity_floor, smoothing=args.smoothing),
+        "solver": given(max_iterations=args.max_iterations, progress=not args.quiet),
     }
     if args.intruder_size is not None:
         from .config import INTRUDER_MESH_PRESETS
@@ -82,13 +82,37 @@ def _cmd_intruder(args) -> int:
         force = args.force_ratio * fc
     run = api.intruder_run(args.L, args.speed, force, args.wall_speed, args.mesh, **_intruder_sections(args))
     if fc is not None:
-        solve = lambda r, log: _with_ratio(api.run_intruder(r, log=log), fc)  # noqa: E731
+        return _solve_run(args, run, lambda r, log: _with_ratio(api.run_intruder(r, log=log), fc))
+    return _solve_run(args, run)
+
+
+def _solve_run(args, run, solve=None) -> int:
+    """One validated run solved by the API function of its kind (or ``solve``) and written
+    to ``--out`` (default per kind) with its summary line: ``ngf annular``, ``ngf intruder``
+    and ``ngf run`` share it, so a run file gives exactly the per-kind command's outputs."""
+    if isinstance(run, config.AnnularRun):
+        default, kind_solve, headline = f"out/annular-{run.dim}d", api.run_annular, _annular_headline
     else:
-        solve = api.run_intruder
-    return _solve_and_write(
-        args, solve, run, _output_dir(args, "out/intruder"),
-        lambda d: f"F/(P_a D) = {d['force_over_PaD']:.4f}, intruder speed {d['intruder_speed']:.4g}",
-    )
+        default, kind_solve, headline = "out/intruder", api.run_intruder, _intruder_headline
+    return _solve_and_write(args, solve or kind_solve, run, _output_dir(args, default), headline)
+
+
+def _annular_headline(d: dict) -> str:
+    return f"mu_w = {d['stress_ratio_wall']:.6f}"
+
+
+def _intruder_headline(d: dict) -> str:
+    return f"F/(P_a D) = {d['force_over_PaD']:.4f}, intruder speed {d['intruder_speed']:.4g}"
+
+
+def _cmd_run(args) -> int:
+    """``ngf run FILE.toml``: one case from a run file (the tables of ``result.json``'s
+    ``config``, :func:`ngf.config.load_run`), so that changing any parameter of a case needs
+    neither a flag for it nor a one-case sweep. ``--quiet`` turns the file's progress lines off."""
+    run = config.load_run(args.file)
+    if args.quiet:
+        run = run.model_copy(update={"solver": run.solver.model_copy(update={"progress": False})})
+    return _solve_run(args, run)
 
 
 def _check_relative_load(args, ratios, wall_speeds) -> None:
@@ -187,32 +211,24 @@ def _progress_log(args):
     return (lambda m: None) if args.quiet else api._stderr
 
 
-def _given(**kw) -> dict:
-    return {k: v for k, v in kw.items() if v is not None}
-
-
 def _cmd_annular(args) -> int:
     sections = {
-        "material": _given(mu_s=args.mu_s, b=args.b),
-        "geometry": _given(inner_radius=args.inner_radius, outer_radius=args.outer_radius),
-        "regularization": _given(fluidity_floor=args.fluidity_floor, smoothing=args.smoothing),
-        "solver": _given(max_iterations=args.max_iterations, tolerance=args.tolerance, progress=not args.quiet),
+        **material_cell_sections(args),
+        "regularization": given(fluidity_floor=args.fluidity_floor, smoothing=args.smoothing),
+        "solver": given(max_iterations=args.max_iterations, tolerance=args.tolerance, progress=not args.quiet),
     }
-    overrides = _given(wall_size=args.wall_size, outer_size=args.outer_size)
+    overrides = given(wall_size=args.wall_size, outer_size=args.outer_size)
     if overrides:
         from .config import mesh_preset
 
         sections["mesh_settings"] = {**mesh_preset(args.mesh).model_dump(), **overrides}
-    run = api.annular_run(args.wall_speed, args.A, args.dim, args.mesh, **sections)
-    return _solve_and_write(
-        args, api.run_annular, run, _output_dir(args, f"out/annular-{run.dim}d"),
-        lambda d: f"mu_w = {d['stress_ratio_wall']:.6f}",
-    )
+    run = api.annular_run(args.wall_speed, dim=args.dim, mesh=args.mesh, **sections)
+    return _solve_run(args, run)
 
 
 def _cmd_calibrate(args) -> int:
     out = _output_dir(args, "out/calibrate")
-    material = _given(mu_s=args.mu_s, b=args.b)
+    material = given(mu_s=args.mu_s, b=args.b)
     fit = api.calibrate(args.profile, wall_speed=args.wall_speed, **material)
     out.mkdir(parents=True, exist_ok=True)
     api.write_calibration(fit, out)
@@ -385,6 +401,10 @@ def build_parser() -> argparse.ArgumentParser:
     where.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of a running dask.distributed scheduler")
     r.add_argument("--retry-failed", action="store_true", help="rerun studies whose points are recorded as failed")
     _restart_arg(r)
+    rf = sub.add_parser("run", help="one case from a TOML run file (the tables of result.json's config; "
+                        "`ngf config schema`): annular 1D/2D, intruder drag or creep")
+    rf.add_argument("file", help="TOML run file, e.g. examples/run-creep.toml")
+    _output_args(rf)
     cfg = sub.add_parser("config", help="the run configuration: print its schema, or check a TOML file")
     cfg.add_argument("action", choices=("schema", "check"), help="schema: JSON schema with units and ranges; check: validate FILE")
     cfg.add_argument("file", nargs="?", default=None, help="TOML file with the tables of result.json's config")
@@ -405,6 +425,7 @@ COMMANDS = {
     "drag-curve": _cmd_drag_curve,
     "creep-curve": _cmd_creep_curve,
     "config": _cmd_config,
+    "run": _cmd_run,
     "sweep": _cmd_sweep,
     "transient": _cmd_transient,
 }

@@ -3,6 +3,7 @@ parses, calls :mod:`ngf.transient_api`, prints). Exit codes as for every ``ngf``
 
 from __future__ import annotations
 
+from .cli_args import add_material_cell, given, material_cell_sections
 from .errors import InputError
 
 INTERIORS = {"hole": "neumann", "filled": "filled"}  # --intruder-interior -> the steady variants
@@ -21,7 +22,7 @@ def add_parser(sub, output_args, intruder_common) -> None:
     a.add_argument("--wall-speed", type=float, default=1e-5, help="Omega R_i sqrt(rho_s/P_a), in (0, 1]")
     a.add_argument("--duration", type=float, default=None, help="t sqrt(P_a/rho_s)/d (default 1e3/wall speed)")
     a.add_argument("--mesh", default="default", help="mesh preset: coarse, default, fine")
-    _material_cell(a)
+    add_material_cell(a)
     _stepping(a)
     _restart(a)
     output_args(a)
@@ -33,18 +34,9 @@ def add_parser(sub, output_args, intruder_common) -> None:
     i.add_argument("--hold", type=float, default=0.0, help="creep: time the force is held with the wall at rest")
     i.add_argument("--intruder-interior", choices=("hole", "filled", "material"), default="filled",
                    help="the disc: a hole (zero fluidity flux), filled (rigid, fluidity solved inside; default)")
-    _material_cell(i)
     _stepping(i)
     _restart(i)
     intruder_common(i, fluidity_flag=False)
-
-
-def _material_cell(p) -> None:
-    p.add_argument("--A", type=float, default=None, help="nonlocal amplitude (default 1.8)")
-    p.add_argument("--mu-s", type=float, default=None, help="static yield stress ratio (default 0.3819)")
-    p.add_argument("--b", type=float, default=None, help="local rate sensitivity (default 0.9377)")
-    p.add_argument("--inner-radius", type=float, default=None, help="R_i/d (default 60)")
-    p.add_argument("--outer-radius", type=float, default=None, help="R_o/d (default 180)")
 
 
 def _stepping(p) -> None:
@@ -61,10 +53,6 @@ def _stepping(p) -> None:
                    help="stop when steady to this over the last doubling of time (default 1e-4; 0: run it all)")
 
 
-def _given(**kw) -> dict:
-    return {k: v for k, v in kw.items() if v is not None}
-
-
 def _refuse_missing(args) -> None:
     for flag, value in (("--element", args.element), ("--intruder-interior", getattr(args, "intruder_interior", None))):
         if value in NOT_YET:
@@ -73,17 +61,12 @@ def _refuse_missing(args) -> None:
 
 def _sections(args) -> dict:
     steady = args.steady_tolerance
-    stepping = _given(shear_modulus=args.shear_modulus, bulk_modulus=args.bulk_modulus, initial_state=args.initial_state,
-                      first_step=args.first_step, step_tolerance=args.step_tolerance,
-                      fluidity_time=args.fluidity_time)
+    stepping = given(shear_modulus=args.shear_modulus, bulk_modulus=args.bulk_modulus, initial_state=args.initial_state,
+                     first_step=args.first_step, step_tolerance=args.step_tolerance,
+                     fluidity_time=args.fluidity_time)
     if steady is not None:
         stepping["steady_tolerance"] = steady or None
     return {"stepping": stepping}
-
-
-def _cell_sections(args) -> dict:
-    return {"material": _given(A=args.A, mu_s=args.mu_s, b=args.b),
-            "geometry": _given(inner_radius=args.inner_radius, outer_radius=args.outer_radius)}
 
 
 def command(args, api, solve_and_write, output_dir, intruder_sections) -> int:
@@ -91,18 +74,14 @@ def command(args, api, solve_and_write, output_dir, intruder_sections) -> int:
 
     _refuse_missing(args)
     if args.transient_kind == "annular":
-        cell = _cell_sections(args)
-        annular = api.annular_run(args.wall_speed, cell["material"].pop("A", 1.8), 2, args.mesh, **cell,
+        annular = api.annular_run(args.wall_speed, dim=2, mesh=args.mesh, **material_cell_sections(args),
                                   solver={"progress": not args.quiet})
         duration = args.duration if args.duration is not None else 1e3 / args.wall_speed
         run = ta.transient_annular_run(annular, duration=duration, **_sections(args))
         out = output_dir(args, "out/transient-annular")
         return _checkpointed(args, solve_and_write, run, out,
                              lambda d: f"mu_w = {d['stress_ratio_wall']:.6f} after {d['steps']} steps")
-    sections = intruder_sections(args)
-    cell = _cell_sections(args)
-    sections["material"] = cell["material"]
-    sections["geometry"] = {**sections.get("geometry", {}), **cell["geometry"]}
+    sections = intruder_sections(args)  # with the material and cell flags
     sections["intruder_fluidity"] = INTERIORS[args.intruder_interior]
     intruder = api.intruder_run(args.L, args.speed, args.force, args.wall_speed, args.mesh, **sections)
     run = ta.transient_intruder_run(intruder, travel=args.travel, hold=args.hold, **_sections(args))

@@ -1,0 +1,43 @@
+"""Flags shared by the ``ngf`` commands, defined once.
+
+Every command that solves takes the material and cell knobs (:func:`add_material_cell`),
+so changing one parameter of the paper's case never needs a one-case sweep, and each flag
+has the same name, help and default everywhere. The help text is the schema's own field
+description (units and allowed range, :mod:`ngf.config`), so it cannot drift from what
+validation enforces; unset flags keep the schema's defaults.
+"""
+
+from __future__ import annotations
+
+from .config import AnnulusGeometry
+from .model import Material
+
+# flag -> (section of the run, model holding the field, field name)
+MATERIAL_CELL = {
+    "--A": ("material", Material, "A"),
+    "--mu-s": ("material", Material, "mu_s"),
+    "--b": ("material", Material, "b"),
+    "--inner-radius": ("geometry", AnnulusGeometry, "inner_radius"),
+    "--outer-radius": ("geometry", AnnulusGeometry, "outer_radius"),
+}
+
+
+def given(**kw) -> dict:
+    """The keyword arguments that were given (not None): a section of only the set flags."""
+    return {k: v for k, v in kw.items() if v is not None}
+
+
+def add_material_cell(p) -> None:
+    """``--A``, ``--mu-s``, ``--b`` (the material) and ``--inner-radius``, ``--outer-radius``
+    (the annulus, in grain diameters) on the parser ``p``."""
+    for flag, (_, model, name) in MATERIAL_CELL.items():
+        info = model.model_fields[name]
+        p.add_argument(flag, dest=name, type=float, default=None, help=f"{info.description} (default {info.default:g})")
+
+
+def material_cell_sections(args) -> dict:
+    """The ``material`` and ``geometry`` sections of the flags that were given."""
+    sections: dict[str, dict] = {"material": {}, "geometry": {}}
+    for section, _, name in MATERIAL_CELL.values():
+        sections[section].update(given(**{name: getattr(args, name)}))
+    return sections
