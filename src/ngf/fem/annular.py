@@ -104,7 +104,7 @@ def _spaces(mesh):
 
 def _residual_form(space, law: forms.ScaledLaw, outer_length: float | None = None):
     """Nonlinear residual form of the coupled (u, P, G, multiplier) system."""
-    from ngsolve import BilinearForm, ds
+    from ngsolve import BilinearForm
 
     (u, P, G, lam), (w, q, phi, nu) = space.TnT()
     mesh = space.mesh

@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..config import TransientAnnularRun, TransientIntruderRun
+from . import intruder_probes as probes
 from .transient import RING, SNAPSHOT, U, AnnulusCell, StepControl, TimeStepper
 
 
@@ -156,11 +157,11 @@ class IntruderMonitor:
 
     def __call__(self) -> dict:
         pb, st = self.pb, self.stepper
-        speed = pb.intruder_speed()  # along the wall's motion
+        speed = probes.intruder_speed(pb)  # along the wall's motion
         self.travel += -speed * (st.time - self.last_time)  # backward Euler: the step's end speed
         self.last_time = st.time
-        return {"phase": self.phase, "travel_over_d": self.travel, "force_over_PaD": pb.force(),
-                "intruder_speed": speed, "fluidity_at_intruder": pb.fluidity_at_intruder(),
+        return {"phase": self.phase, "travel_over_d": self.travel, "force_over_PaD": probes.force(pb),
+                "intruder_speed": speed, "fluidity_at_intruder": probes.fluidity_at_intruder(pb),
                 "stress_ratio_wall": st.wall_stress_ratio(), "max_fluidity": st.max_fluidity()}
 
 

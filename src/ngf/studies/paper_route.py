@@ -69,7 +69,7 @@ def route_report(route: dict | None, steady_force: float | None, paper_force: fl
     """The report's section "The paper's route"."""
     lines = ["## The paper's route: time-stepped drag, one factor at a time", ""]
     if not route:
-        return lines + [f"Not run in quick mode (each case takes 15-30 minutes): `ngf reproduce --full` runs it; the",
+        return lines + ["Not run in quick mode (each case takes 15-30 minutes): `ngf reproduce --full` runs it; the",
                         f"committed study is {COMMITTED_STUDY}.", ""]
     lines += [f"`V = {ROUTE_SPEED:g}`, `L/d = 24`, coarse mesh, travel {ROUTE_TRAVEL:g} d (docs/transient.md).", "",
               "| case | what changes | F/(P_a D) | vs steady | vs paper | steps | run time |", "|---|---|---|---|---|---|---|"]
