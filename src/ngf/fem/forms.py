@@ -20,6 +20,7 @@ with ``G_eff = floored(G, g_min)`` (floors are relative to ``W``), ``P_eff = flo
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 from ngsolve import InnerProduct, Sym, div, dx, grad  # noqa: F401  (div re-exported)
 
@@ -28,14 +29,25 @@ from ..config import Regularization
 from ..model import Material
 
 
+def planar_strain_rate(u):
+    """``D = sym(grad u)``: the strain-rate tensor of a planar velocity field."""
+    return Sym(grad(u))
+
+
 @dataclass(frozen=True)
 class ScaledLaw:
-    """The constitutive law evaluated on scaled unknowns ``(u, P, G)`` with regularization."""
+    """The constitutive law evaluated on scaled unknowns ``(u, P, G)`` with regularization.
+
+    ``kinematics`` maps the velocity unknown to its strain-rate tensor ``D``: planar
+    ``sym(grad u)`` here, the swirling axisymmetric one with its hoop terms in
+    :func:`ngf.fem.swirl.strain_rate_tensor`. Everything else of the law is the same.
+    """
 
     material: Material
     regularization: Regularization
     speed_scale: float
     pressure_coupling: object = 1.0  # beta: the law sees 1 + beta (P - 1); 1 is the model
+    kinematics: Callable = planar_strain_rate
 
     def effective_fluidity(self, G):
         """``floored(G, g_min)``; the floor is relative to the speed scale (scaled units)."""
@@ -70,7 +82,7 @@ class ScaledLaw:
 
     def strain_rate(self, u):
         """``gamma_dot(u) = sqrt(2 D(u):D(u) + floor^2)`` in scaled units."""
-        return model.equivalent_strain_rate(Sym(grad(u)), self.regularization.strain_rate_floor)
+        return model.equivalent_strain_rate(self.kinematics(u), self.regularization.strain_rate_floor)
 
     def stress_ratio(self, u, G):
         return model.flow_stress_ratio(self.strain_rate(u), self.flow_fluidity(u, G))
@@ -111,13 +123,17 @@ def fluidity(law: ScaledLaw, u, P, G, phi, region=None):
     return fluidity_balance(law, law.stress_ratio(u, G), P, G, phi, dx(definedon=region))
 
 
-def fluidity_balance(law: ScaledLaw, mu, P, G, phi, measure):
+def fluidity_balance(law: ScaledLaw, mu, P, G, phi, measure, weight=1.0):
     """The fluidity equation for a given stress ratio ``mu``: the steady flow rule's
-    (:func:`fluidity`) or the stored stress's of a time step (:mod:`ngf.fem.evp`)."""
+    (:func:`fluidity`) or the stored stress's of a time step (:mod:`ngf.fem.evp`).
+
+    ``weight`` multiplies the integrand: 1 in the plane, ``r`` on the meridian half-plane of
+    an axisymmetric field (:mod:`ngf.fem.swirl`), where ``int grad G.grad phi r dr dz`` is the
+    weak cylindrical Laplacian ``(1/r) d_r(r d_r G) + d_zz G`` without azimuthal dependence."""
     mat, width = law.material, law.regularization.smoothing
     excess = mu - mat.mu_s
     source = model.smoothed_fluidity_source(mu, law.effective_pressure(P), width, mat)
-    return (
+    return weight * (
         mat.A**2 * InnerProduct(grad(G), grad(phi))
         + model.smooth_abs(excess, width) * G * phi
         - source / law.speed_scale * phi
