@@ -27,9 +27,21 @@ sheared in ``z`` and in ``r`` (its ``D_rth`` includes the hoop part ``-u_th/(2r)
 ``mu = gamma_dot/G*`` crosses ``mu_s`` (asserted), so both branches of the source are
 exercised.
 
-Measured (n x n squares cut along a diagonal, h = L/n), orders expected 3, 2, 2, 3::
+Measured (2026-12-16, n x n squares cut along a diagonal, h = L/n; 5-6 undamped Newton
+steps to a scaled residual < 1e-11 from u = u*, P = 1, G = 2.8; 100 s on the loaded
+2-core machine), orders expected 3, 2, 2, 3::
 
-    (filled in from the run below)
+    n     L2(u)      H1(u)      L2(P)      L2(G)
+    4     4.782e-01  1.278e+00  4.559e-01  1.633e-01
+    8     6.669e-02  3.205e-01  9.458e-02  2.080e-02
+    16    8.721e-03  8.052e-02  2.237e-02  2.346e-03
+    32    1.104e-03  2.019e-02  5.519e-03  2.907e-04
+    orders 4->8     2.84  2.00  2.27  2.97
+    orders 8->16    2.94  1.99  2.08  3.15
+    orders 16->32   2.98  2.00  2.02  3.01
+
+The thresholds (2.7, 1.8, 1.8, 2.7 on the finest pair and the slope of the three finest)
+are those of ``tests/test_mms.py``.
 """
 
 from __future__ import annotations

@@ -126,12 +126,38 @@ class SolverSettings(BaseModel):
     progress: bool = Field(True, description="print one line per Newton iteration")
 
 
+STANDARD_GRAVITY = 9.80665  # m/s^2
+
+
+class AxisymmetricCell(BaseModel):
+    """The annular cell of ``dim = "axisym"``: height and gravity (the radii are the geometry's).
+
+    Gravity is the body force ``-rho_s g e_z``; in normalized units its density is the
+    number ``Bo = rho_s g d / P_a`` (from the material's dimensional ``rho_s``, ``d``,
+    ``P_a``: 0.024 for the default glass beads). The outer wall's mean pressure is ``P_a``.
+    Top and bottom are frictionless walls (no normal flow, no shear traction).
+    """
+
+    model_config = _STRICT
+    height: float = Field(4.0, gt=0, le=1e4, description="H/d, the height of the cell, in (0, 1e4]")
+    gravity: Literal["on", "off"] = Field("off", description="on: body force -rho_s g e_z; off: none")
+    acceleration: float = Field(STANDARD_GRAVITY, gt=0, le=1e3,
+                                description="g [m/s^2] when gravity is on, in (0, 1000]")
+
+    def weight(self, material: Material) -> float:
+        """``Bo = rho_s g d / P_a`` if gravity is on, else 0."""
+        return material.rho_s * self.acceleration * material.d / material.P_a if self.gravity == "on" else 0.0
+
+
 class AnnularRun(BaseModel):
     """Steady annular shear without intruder (paper Fig. S1)."""
 
     model_config = _STRICT
     wall_speed: float = Field(1e-5, gt=0, le=1, description="Omega R_i sqrt(rho_s/P_a), in (0, 1]")
-    dim: Literal[1, 2] = Field(2, description="1: axisymmetric solver, 2: plane-strain finite elements")
+    dim: Literal[1, 2, "axisym"] = Field(2, description="1: axisymmetric solver, 2: plane-strain finite elements, "
+                                         "axisym: finite elements on the (r, z) half-plane of the cell of height "
+                                         "axisym.height")
+    axisym: AxisymmetricCell = AxisymmetricCell()
     material: Material = Material()
     geometry: AnnulusGeometry = AnnulusGeometry()
     mesh: MeshSettings = MESH_PRESETS["default"]
@@ -145,8 +171,8 @@ class AnnularRun(BaseModel):
 
 
 def _check_cap(run):
-    """The stress-ratio cap of the 2D flow rule must lie above the material's ``mu_s``."""
-    if getattr(run, "dim", 2) == 2 and not run.regularization.stress_ratio_cap > run.material.mu_s:
+    """The stress-ratio cap of the finite-element flow rule must lie above the material's ``mu_s``."""
+    if getattr(run, "dim", 2) != 1 and not run.regularization.stress_ratio_cap > run.material.mu_s:
         raise out_of_range("regularization.stress_ratio_cap", run.regularization.stress_ratio_cap,
                            f"> material.mu_s = {run.material.mu_s:g}")
     return run

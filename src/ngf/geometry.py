@@ -1,4 +1,5 @@
-"""Geometry and meshes (Netgen/OCC): the planar annulus, with or without the intruder.
+"""Geometry and meshes (Netgen/OCC): the planar annulus, with or without the intruder, and the
+meridian half-plane of the axisymmetric cell (:func:`meridian_mesh`).
 
 Boundary names: ``inner`` (the turning wall, ``r = R_i``), ``outer`` (``r = R_o``) and
 ``intruder`` (the circle ``|x - c| = D/2``, ``c = (R_i + L, 0)``). Regions: ``granular``
@@ -9,6 +10,8 @@ outer wall. Boundaries are curved to ``curve_order`` (isoparametric for P2 at or
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 from .config import AnnulusGeometry, MeshSettings
 
@@ -75,3 +78,41 @@ def intruder_mesh(
     mesh = ngsolve.Mesh(ngmesh)
     mesh.Curve(settings.curve_order)
     return mesh
+
+
+def graded_nodes(start: float, stop: float, first: float, growth: float, largest: float) -> np.ndarray:
+    """Nodes from ``start`` to ``stop``: the first interval ``first``, each next one ``growth``
+    times longer, at most ``largest``; the last interval is merged into its neighbour when it
+    would be shorter than half of it."""
+    nodes, h = [start], first
+    while nodes[-1] + h < stop:
+        nodes.append(nodes[-1] + h)
+        h = min(h * growth, largest)
+    if len(nodes) > 1 and stop - nodes[-1] < 0.5 * (nodes[-1] - nodes[-2]):
+        nodes.pop()
+    nodes.append(stop)
+    return np.array(nodes)
+
+
+def meridian_mesh(geometry: AnnulusGeometry, height: float, settings: MeshSettings):
+    """Structured triangulation of the cell's meridian half-plane ``R_i < r < R_o, 0 < z < H``.
+
+    ``x`` is the radius ``r``, ``y`` the height ``z``. Radially graded from ``wall_size`` at
+    the inner wall by the growth factor ``1 + grading`` per element up to ``outer_size``;
+    axially uniform, ``max(2, ceil(H / outer_size))`` rows. Boundary names ``inner``
+    (``r = R_i``), ``outer`` (``r = R_o``), ``bottom`` (``z = 0``), ``top`` (``z = H``).
+    Straight sides: the walls are exact, nothing to curve.
+    """
+    from ngsolve.meshes import MakeStructured2DMesh
+
+    r = graded_nodes(geometry.inner_radius, geometry.outer_radius, settings.wall_size, 1 + settings.grading,
+                     settings.outer_size)
+    rows = max(2, int(np.ceil(height / settings.outer_size)))
+    a = np.linspace(0.0, 1.0, len(r))
+    mesh = MakeStructured2DMesh(quads=False, nx=len(r) - 1, ny=rows,
+                                mapping=lambda s, t: (float(np.interp(s, a, r)), height * t))
+    for index, name in enumerate(("bottom", "outer", "top", "inner")):  # Netgen's order: bottom, right, top, left
+        mesh.ngmesh.SetBCName(index, name)
+    import ngsolve
+
+    return ngsolve.Mesh(mesh.ngmesh)

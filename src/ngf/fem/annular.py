@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -137,7 +138,7 @@ def _stokes_start_form(space, law: forms.ScaledLaw, fluidity, outer_length: floa
     return a
 
 
-def _set_initial_state(state, run: AnnularRun, law: forms.ScaledLaw) -> None:
+def _set_initial_state(state, run: AnnularRun) -> None:
     """Interpolate the 1D solution: ``u = v(r)/W e_theta``, ``P = 1``, ``G = g(r)/W``."""
     from ngsolve import CoefficientFunction, sqrt, x, y
 
@@ -152,41 +153,75 @@ def _set_initial_state(state, run: AnnularRun, law: forms.ScaledLaw) -> None:
     state.components[3].vec[:] = 0.0
 
 
-def _pressure_positive(state) -> bool:
-    p = state.vec.FV().NumPy()[block(state.space, 1)]
+def _pressure_positive(state, component: int = 1) -> bool:
+    p = state.vec.FV().NumPy()[block(state.space, component)]
     return bool(np.all(np.isfinite(state.vec.FV().NumPy())) and p.min() > 0)
 
 
-def solve_annular_2d(run: AnnularRun, log=print) -> AnnularSolution:
-    """Steady annular shear on the graded 2D mesh; raises ConvergenceError on failure."""
+@dataclass(frozen=True)
+class SteadyDiscretization:
+    """What a steady annular solve needs to know of its discretization.
+
+    ``spaces(mesh)``: the compound space (velocity ..., pressure, fluidity, outer multiplier);
+    ``law(material, regularization, W)``: the :class:`~ngf.fem.forms.ScaledLaw`;
+    ``residual_form(space, law, outer_length)`` and ``start_form(space, law, fluidity,
+    outer_length)``: the Newton residual and the frozen-fluidity Stokes start;
+    ``set_initial_state(state, run)``: the interpolated 1D solution; ``pressure``,
+    ``fluidity``, ``multiplier``: component indices; ``weight``: the volume weight of the
+    pressure rows' scale ``int q_i weight`` (``r`` on the meridian half-plane).
+    """
+
+    spaces: Callable
+    law: Callable
+    residual_form: Callable
+    start_form: Callable
+    set_initial_state: Callable
+    pressure: int
+    fluidity: int
+    multiplier: int
+    weight: object = 1.0
+
+
+PLANAR = SteadyDiscretization(
+    spaces=_spaces, law=forms.ScaledLaw, residual_form=_residual_form, start_form=_stokes_start_form,
+    set_initial_state=_set_initial_state,
+    pressure=1, fluidity=2, multiplier=3,
+)
+
+
+def solve_steady(run, mesh, disc: SteadyDiscretization, log=print):
+    """Stokes start from the interpolated 1D state, then Newton (floor ladder on failure).
+
+    Returns ``(state, law, record)``; raises ConvergenceError on failure.
+    """
     from ngsolve import GridFunction, H1, Integrate, LinearForm, dx
 
-    t0 = time.perf_counter()
-    mesh = annulus_mesh(run.geometry, run.mesh)
-    t_mesh = time.perf_counter() - t0
-    space = _spaces(mesh)
+    space = disc.spaces(mesh)
     state = GridFunction(space)
     W = run.wall_speed
-    law = forms.ScaledLaw(run.material, run.regularization, W)
-    _set_initial_state(state, run, law)
+    law = disc.law(run.material, run.regularization, W)
+    disc.set_initial_state(state, run)
 
     q = H1(mesh, order=1).TestFunction()
-    pressure_mass = LinearForm(q * dx).Assemble().vec.FV().NumPy().copy()
-    scale_rows = row_scale(space, {1: pressure_mass, 3: 1.0})  # pressure rows: int q_i
+    pressure_mass = LinearForm(disc.weight * q * dx).Assemble().vec.FV().NumPy().copy()
+    scale_rows = row_scale(space, {disc.pressure: pressure_mass, disc.multiplier: 1.0})  # int q_i (r)
     outer_length = Integrate(1, mesh, definedon=mesh.Boundaries("outer"))
 
-    frozen = GridFunction(state.components[2].space)
-    frozen.vec.data = state.components[2].vec
+    def admissible(x):
+        return _pressure_positive(x, disc.pressure)
+
+    frozen = GridFunction(state.components[disc.fluidity].space)
+    frozen.vec.data = state.components[disc.fluidity].vec
     start = Newton(
-        _stokes_start_form(space, law, frozen, outer_length), state, space.FreeDofs(),
-        scale_rows, run.solver, _pressure_positive, log,
+        disc.start_form(space, law, frozen, outer_length), state, space.FreeDofs(),
+        scale_rows, run.solver, admissible, log,
     )
     start_record = start.solve(label="stokes start")
 
     def newton_at(regularization: Regularization) -> NewtonRecord:
-        step_law = forms.ScaledLaw(run.material, regularization, W)
-        form = _residual_form(space, step_law, outer_length)
-        newton = Newton(form, state, space.FreeDofs(), scale_rows, run.solver, _pressure_positive, log)
+        step_law = disc.law(run.material, regularization, W)
+        form = disc.residual_form(space, step_law, outer_length)
+        newton = Newton(form, state, space.FreeDofs(), scale_rows, run.solver, admissible, log)
         return newton.solve(label=f"newton[g_min={regularization.fluidity_floor:.1e}]")
 
     record = ladder(
@@ -199,10 +234,18 @@ def solve_annular_2d(run: AnnularRun, log=print) -> AnnularSolution:
         log=log,
     )
     start_record.merge(record)
-    record = start_record
+    return state, law, start_record
+
+
+def solve_annular_2d(run: AnnularRun, log=print) -> AnnularSolution:
+    """Steady annular shear on the graded 2D mesh; raises ConvergenceError on failure."""
+    t0 = time.perf_counter()
+    mesh = annulus_mesh(run.geometry, run.mesh)
+    t_mesh = time.perf_counter() - t0
+    state, law, record = solve_steady(run, mesh, PLANAR, log)
     timings = {"mesh": t_mesh, "total": time.perf_counter() - t0, **record.timings}
     log(
-        f"annular 2D: converged in {record.iterations} Newton steps, {space.ndof} DOFs, "
+        f"annular 2D: converged in {record.iterations} Newton steps, {state.space.ndof} DOFs, "
         f"{mesh.ne} elements, {timings['total']:.1f} s"
     )
     return AnnularSolution(run, mesh, state, law, record, timings)
