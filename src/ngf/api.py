@@ -38,8 +38,8 @@ def annular_run(
 ) -> AnnularRun:
     """Build a validated :class:`AnnularRun` from keyword arguments.
 
-    ``sections`` may hold ``material``, ``geometry``, ``regularization``, ``solver`` (dicts of
-    their fields) or a full ``mesh_settings`` dict overriding the preset ``mesh``.
+    ``sections`` may hold ``material``, ``geometry``, ``axisym``, ``regularization``, ``solver``
+    (dicts of their fields) or a full ``mesh_settings`` dict overriding the preset ``mesh``.
     """
     material = {"A": A, **sections.pop("material", {})}
     settings = sections.pop("mesh_settings", None)
@@ -55,13 +55,16 @@ def annular_run(
 
 
 def run_annular(run: AnnularRun, log=_stderr, warm: Result | None = None) -> Result:
-    """Solve steady annular shear (1D axisymmetric or 2D finite elements).
+    """Solve steady annular shear (1D axisymmetric, 2D finite elements, or the axisymmetric
+    cell of height ``axisym.height`` on its (r, z) half-plane, ``dim = "axisym"``).
 
     ``warm``: the Result of a neighbouring run (a ladder's previous point); the 1D solver
     starts its root search from its wall stress ratio (``data["start"]`` says ``"warm"``).
     2D runs start from the 1D solution in any case.
     """
-    return _annular_1d(run, warm) if run.dim == 1 else _annular_2d(run, log)
+    if run.dim == 1:
+        return _annular_1d(run, warm)
+    return _annular_axisym(run, log) if run.dim == "axisym" else _annular_2d(run, log)
 
 
 def solve_annular(wall_speed: float = 1e-5, A: float = 1.8, dim: int = 2, mesh: str = "default", log=_stderr, **sections) -> Result:
@@ -118,28 +121,47 @@ def _annular_1d(run: AnnularRun, warm: Result | None = None) -> Result:
 
 def _annular_2d(run: AnnularRun, log) -> Result:
     from .fem.annular import solve_annular_2d
-    from .fem.output import write_vtu
 
     sol = solve_annular_2d(run, log=log)
+    title = f"2D annular shear, A = {run.material.A:g}, wall speed {run.wall_speed:g}, {sol.mesh.ne} elements"
+    return _annular_fe(run, sol, sol.radial_profile(PROFILE_POINTS), title)
+
+
+def _annular_axisym(run: AnnularRun, log) -> Result:
+    from .fem.annular_axisym import solve_annular_axisym
+
+    sol = solve_annular_axisym(run, log=log)
     p = sol.radial_profile(PROFILE_POINTS)
+    cell = {"H_over_d": run.axisym.height, "gravity": run.axisym.gravity, "gravity_number": sol.weight,
+            "profile_z_over_d": float(p["z"][0]), "outer_to_inner_torque": sol.wall_torque("outer") / sol.wall_torque("inner")}
+    title = (f"axisymmetric cell, A = {run.material.A:g}, wall speed {run.wall_speed:g}, H/d = {run.axisym.height:g}, "
+             f"gravity {run.axisym.gravity}, at z = {p['z'][0]:g} d")
+    return _annular_fe(run, sol, p, title, compare_1d=run.axisym.gravity == "off", extra=cell)
+
+
+def _annular_fe(run: AnnularRun, sol, p: dict, title: str, compare_1d: bool = True, extra: dict | None = None) -> Result:
+    """The Result of a finite-element annular solve (2D or axisymmetric cell): the radial
+    profile, ``mu_w`` from the wall torque and, when they solve the same problem, the 1D
+    solution beside them."""
+    from .fem.output import write_vtu
+
     g = run.geometry
-    ref = axisym.solve_axisymmetric(run.wall_speed, run.material, g.inner_radius, g.outer_radius)
     profile = {
         "r_over_d": p["r"],
         "distance_over_d": p["r"] - g.inner_radius,
         "v_over_wall_speed": p["v_over_wall_speed"],
         "fluidity": p["fluidity"],
         "stress_ratio": p["stress_ratio"],
-        "v_over_wall_speed_1d": ref.velocity_over_wall_speed(p["r"]),
     }
     rec = sol.record
-    data = {
-        **_common(run),
-        "stress_ratio_wall": sol.wall_torque_stress_ratio(),
-        "stress_ratio_wall_1d": ref.mu_wall,
-        "max_velocity_difference_to_1d": float(
-            np.max(np.abs(profile["v_over_wall_speed"] - profile["v_over_wall_speed_1d"]))
-        ),
+    data = {**_common(run), "stress_ratio_wall": sol.wall_torque_stress_ratio(), **(extra or {})}
+    if compare_1d:
+        ref = axisym.solve_axisymmetric(run.wall_speed, run.material, g.inner_radius, g.outer_radius)
+        profile["v_over_wall_speed_1d"] = ref.velocity_over_wall_speed(p["r"])
+        data["stress_ratio_wall_1d"] = ref.mu_wall
+        data["max_velocity_difference_to_1d"] = float(
+            np.max(np.abs(profile["v_over_wall_speed"] - profile["v_over_wall_speed_1d"])))
+    data.update({
         "newton_iterations": rec.iterations,
         "residual_history": rec.residual_history,
         "convergence": rec.convergence(run.solver),
@@ -148,8 +170,7 @@ def _annular_2d(run: AnnularRun, log) -> Result:
         "dofs": sol.state.space.ndof,
         "elements": sol.mesh.ne,
         "timings": sol.timings,
-    }
-    title = f"2D annular shear, A = {run.material.A:g}, wall speed {run.wall_speed:g}, {sol.mesh.ne} elements"
+    })
     writers = {"profile.png": _profile_plot(profile, title), "fields.vtu": lambda path: write_vtu(sol, path)}
     return Result(data, profile, writers)
 

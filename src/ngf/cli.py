@@ -26,7 +26,11 @@ from .errors import ConvergenceError, InputError, is_storage_fault  # noqa: E402
 def _annular_parser(sub) -> None:
     p = sub.add_parser("annular", help="steady annular shear without intruder (paper Fig. S1)")
     p.add_argument("--wall-speed", type=float, default=1e-5, help="Omega R_i sqrt(rho_s/P_a), in (0, 1]")
-    p.add_argument("--dim", type=int, default=2, choices=(1, 2), help="1: axisymmetric, 2: finite elements")
+    p.add_argument("--dim", type=_dimension, default=2, choices=(1, 2, "axisym"),
+                   help="1: 1D axisymmetric, 2: planar finite elements, axisym: the cell of height --H on its (r, z) half-plane")
+    p.add_argument("--H", type=float, default=None, help="--dim axisym: H/d, the cell height (default 4)")
+    p.add_argument("--gravity", choices=("on", "off"), default=None,
+                   help="--dim axisym: body force -rho_s g e_z, Bo = rho_s g d/P_a (default off)")
     p.add_argument("--A", type=float, default=1.8, help="nonlocal amplitude (default 1.8)")
     p.add_argument("--mu-s", type=float, default=None, help="static yield stress ratio (default 0.3819)")
     p.add_argument("--b", type=float, default=None, help="local rate sensitivity (default 0.9377)")
@@ -40,6 +44,11 @@ def _annular_parser(sub) -> None:
     p.add_argument("--max-iterations", type=int, default=None, help="Newton iteration cap (default 30)")
     p.add_argument("--tolerance", type=float, default=None, help="scaled residual tolerance (default 1e-9)")
     _output_args(p)
+
+
+def _dimension(text: str):
+    """``--dim``: the integers 1 and 2, or ``axisym`` (anything else fails argparse's choices)."""
+    return int(text) if text.strip().lstrip("-").isdigit() else text
 
 
 def _intruder_common(p, fluidity_flag: bool = True) -> None:
@@ -195,9 +204,12 @@ def _cmd_annular(args) -> int:
     sections = {
         "material": _given(mu_s=args.mu_s, b=args.b),
         "geometry": _given(inner_radius=args.inner_radius, outer_radius=args.outer_radius),
+        "axisym": _given(height=args.H, gravity=args.gravity),
         "regularization": _given(fluidity_floor=args.fluidity_floor, smoothing=args.smoothing),
         "solver": _given(max_iterations=args.max_iterations, tolerance=args.tolerance, progress=not args.quiet),
     }
+    if sections["axisym"] and args.dim != "axisym":
+        raise InputError("--H/--gravity", sections["axisym"], "only with --dim axisym")
     overrides = _given(wall_size=args.wall_size, outer_size=args.outer_size)
     if overrides:
         from .config import mesh_preset
@@ -205,7 +217,7 @@ def _cmd_annular(args) -> int:
         sections["mesh_settings"] = {**mesh_preset(args.mesh).model_dump(), **overrides}
     run = api.annular_run(args.wall_speed, args.A, args.dim, args.mesh, **sections)
     return _solve_and_write(
-        args, api.run_annular, run, _output_dir(args, f"out/annular-{run.dim}d"),
+        args, api.run_annular, run, _output_dir(args, f"out/annular-{run.dim}" + ("" if run.dim == "axisym" else "d")),
         lambda d: f"mu_w = {d['stress_ratio_wall']:.6f}",
     )
 

@@ -139,8 +139,8 @@ class AxisymmetricCell(BaseModel):
     """
 
     model_config = _STRICT
-    height: float = Field(4.0, gt=0, le=1e4, description="H/d, the height of the cell, in (0, 1e4]")
-    gravity: Literal["on", "off"] = Field("off", description="on: body force -rho_s g e_z; off: none")
+    height: float = Field(4.0, gt=0, le=1e4, description="H/d (--H), the height of the cell, in (0, 1e4]")
+    gravity: Literal["on", "off"] = Field("off", description="on: body force -rho_s g e_z; off: none (--gravity)")
     acceleration: float = Field(STANDARD_GRAVITY, gt=0, le=1e3,
                                 description="g [m/s^2] when gravity is on, in (0, 1000]")
 
