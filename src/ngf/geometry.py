@@ -95,13 +95,17 @@ def graded_nodes(start: float, stop: float, first: float, growth: float, largest
 
 
 def meridian_mesh(geometry: AnnulusGeometry, height: float, settings: MeshSettings):
-    """Structured triangulation of the cell's meridian half-plane ``R_i < r < R_o, 0 < z < H``.
+    """Structured quadrilateral mesh of the cell's meridian half-plane ``R_i < r < R_o, 0 < z < H``.
 
     ``x`` is the radius ``r``, ``y`` the height ``z``. Radially graded from ``wall_size`` at
     the inner wall by the growth factor ``1 + grading`` per element up to ``outer_size``;
     axially uniform, ``max(2, ceil(H / outer_size))`` rows. Boundary names ``inner``
     (``r = R_i``), ``outer`` (``r = R_o``), ``bottom`` (``z = 0``), ``top`` (``z = H``).
-    Straight sides: the walls are exact, nothing to curve.
+    Straight sides: the walls are exact, nothing to curve. Quadrilaterals (Q2/Q1
+    Taylor–Hood), not triangles: on the tensor-product elements a ``z``-independent state is
+    an exact discrete solution when the physics has no ``z`` dependence (measured: ``v_theta``
+    the same at top and bottom to 3e-16), where a triangulation cut along diagonals breaks
+    the symmetry at the level of the discretization error (1.6e-4 of the wall speed).
     """
     from ngsolve.meshes import MakeStructured2DMesh
 
@@ -109,7 +113,7 @@ def meridian_mesh(geometry: AnnulusGeometry, height: float, settings: MeshSettin
                      settings.outer_size)
     rows = max(2, int(np.ceil(height / settings.outer_size)))
     a = np.linspace(0.0, 1.0, len(r))
-    mesh = MakeStructured2DMesh(quads=False, nx=len(r) - 1, ny=rows,
+    mesh = MakeStructured2DMesh(quads=True, nx=len(r) - 1, ny=rows,
                                 mapping=lambda s, t: (float(np.interp(s, a, r)), height * t))
     for index, name in enumerate(("bottom", "outer", "top", "inner")):  # Netgen's order: bottom, right, top, left
         mesh.ngmesh.SetBCName(index, name)

@@ -1,8 +1,8 @@
 """Steady shear of the axisymmetric annular cell on its meridian half-plane (``dim = "axisym"``).
 
 The cell ``R_i < r < R_o``, ``0 < z < H``, nothing depending on the azimuth; the forms of
-:mod:`ngf.fem.swirl` (velocity ``(u_r, u_z, u_theta)`` P2, pressure P1, fluidity P2,
-Taylor–Hood, measure ``r dr dz``) with the solve of :func:`ngf.fem.annular.solve_steady`.
+:mod:`ngf.fem.swirl` (velocity ``(u_r, u_z, u_theta)`` Q2, pressure Q1, fluidity Q2 on the
+quadrilaterals of :func:`ngf.geometry.meridian_mesh`, Taylor–Hood, measure ``r dr dz``) with the solve of :func:`ngf.fem.annular.solve_steady`.
 
 Boundary conditions: rough (no-slip) cylinders, the inner one turning at ``W = Omega R_i``
 (``u_theta = 1`` in scaled units), the outer one at rest; top and bottom frictionless
