@@ -440,12 +440,16 @@ def test_newton_converges_fast(mms_results):
         assert rec.residual_history[-1] < 1e-11
 
 
-@pytest.mark.parametrize("key", list(EXPECTED))
-def test_observed_order(mms_results, key):
-    expected, threshold = EXPECTED[key]
-    pairwise, slope = observed_orders(mms_results, key)
+def assert_observed_order(results: list[dict], key: str, expected: float, threshold: float) -> None:
+    """The finest pair and the slope of the three finest meshes above ``threshold``, and not
+    suspiciously above ``expected`` (that would hint at a test that measures nothing)."""
+    pairwise, slope = observed_orders(results, key)
     print(f"{key}: pairwise orders {np.round(pairwise, 3)}, LSQ slope (3 finest) {slope:.3f}")
     assert pairwise[-1] > threshold, (key, pairwise)
     assert slope > threshold, (key, slope)
-    # not suspiciously high either (that would hint at a test that measures nothing)
     assert pairwise[-1] < expected + 0.6, (key, pairwise)
+
+
+@pytest.mark.parametrize("key", list(EXPECTED))
+def test_observed_order(mms_results, key):
+    assert_observed_order(mms_results, key, *EXPECTED[key])

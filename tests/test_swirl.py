@@ -58,7 +58,7 @@ from ngf.fem import swirl
 from ngf.fem.fields import row_scale
 from ngf.fem.newton import Newton
 from ngf.model import Material
-from test_mms import _ExplicitLaw, observed_orders
+from test_mms import _ExplicitLaw, assert_observed_order
 
 R0, L = 8.0, 10.0
 K = math.pi / L
@@ -241,9 +241,4 @@ def test_newton_converges(mms_results):
 
 @pytest.mark.parametrize("key", list(EXPECTED))
 def test_observed_order(mms_results, key):
-    expected, threshold = EXPECTED[key]
-    pairwise, slope = observed_orders(mms_results, key)
-    print(f"{key}: pairwise orders {np.round(pairwise, 3)}, LSQ slope (3 finest) {slope:.3f}")
-    assert pairwise[-1] > threshold, (key, pairwise)
-    assert slope > threshold, (key, slope)
-    assert pairwise[-1] < expected + 0.6, (key, pairwise)
+    assert_observed_order(mms_results, key, *EXPECTED[key])
