@@ -52,6 +52,13 @@ def test_without_gravity_equals_the_1d_solution():
     assert abs(sol.wall_torque_stress_ratio() - ref.mu_wall) < 1e-4
 
 
+def test_the_outer_wall_is_at_rest():
+    """No slip at ``R_o`` exactly: the interpolated 1D start is not 0 there (2.6e-6 of the wall
+    speed here before the start wrote the zeros) and Newton never moves Dirichlet values."""
+    sol = solve()
+    assert np.max(np.abs(sol.sample(sol.velocity[2], [50.0, 50.0], [0.0, 1.0]))) < 1e-14
+
+
 def test_without_gravity_nothing_depends_on_z_and_there_is_no_meridional_flow():
     sol = solve()
     r = np.linspace(20.0, 50.0, 61)

@@ -148,6 +148,7 @@ def _set_initial_state(state, run: AnnularRun) -> None:
     u, P, G, _ = state.components
     u.Set(velocity)
     set_boundary_values(u, CoefficientFunction((-y / r, x / r)), "inner")
+    set_boundary_values(u, CoefficientFunction((0.0, 0.0)), "outer", exact=True)  # the spline is not 0 at R_o
     P.Set(1.0)
     G.Set(fluidity)
     state.components[3].vec[:] = 0.0

@@ -101,6 +101,9 @@ def _set_initial_state(state, run: AnnularRun, weight: float = 0.0) -> None:
     c[U_Z].vec[:] = 0.0
     c[U_THETA].Set(u_theta)
     set_boundary_values(c[U_THETA], CoefficientFunction(1.0), "inner")
+    # no slip at rest: the spline of the 1D velocity is not exactly 0 at R_o (6e-5 of W at a
+    # gap of 10 d), and Newton never moves Dirichlet values
+    set_boundary_values(c[U_THETA], CoefficientFunction(0.0), "outer", exact=True)
     c[PRESSURE].Set(1 - weight * (y - run.axisym.height / 2))
     c[FLUIDITY].Set(fluidity)
     c[MULTIPLIER].vec[:] = 0.0
