@@ -30,11 +30,13 @@ WALL_SPEED = 1e-4
 _cache: dict = {}
 
 
-def solve(gravity="off", height=2.0, acceleration=None):
-    key = (gravity, height, acceleration)
+def solve(gravity="off", height=2.0, acceleration=None, top="frictionless", pressure_floor=None):
+    key = (gravity, height, acceleration, top, pressure_floor)
     if key not in _cache:
-        cell = {"height": height, "gravity": gravity, **({} if acceleration is None else {"acceleration": acceleration})}
-        run = annular_run(wall_speed=WALL_SPEED, dim="axisym", geometry=GEOMETRY, axisym=cell)
+        cell = {"height": height, "gravity": gravity, "top": top,
+                **({} if acceleration is None else {"acceleration": acceleration})}
+        reg = {} if pressure_floor is None else {"regularization": {"pressure_floor": pressure_floor}}
+        run = annular_run(wall_speed=WALL_SPEED, dim="axisym", geometry=GEOMETRY, axisym=cell, **reg)
         _cache[key] = solve_annular_axisym(run, log=lambda m: None)
     return _cache[key]
 
@@ -112,3 +114,29 @@ def test_cli_writes_the_same_profile_as_the_other_dimensions(tmp_path):
                                    "v_over_wall_speed_1d"}
     assert res["max_velocity_difference_to_1d"] < 2e-3
     assert (out / "profile.csv").exists() and (out / "fields.vtu").exists()
+
+
+# --- free surface (issue 18 item 1, first step): traction-free top, P -> 0 there -------------
+
+
+def test_free_surface_pressure_is_hydrostatic_from_zero_and_torques_balance():
+    sol = solve("on", height=10.0, top="free")
+    bo = sol.weight
+    r, z = np.meshgrid(np.linspace(20.5, 49.5, 13), np.linspace(0.0, 10.0, 11))
+    np.testing.assert_allclose(sol.sample(sol.pressure, r, z), bo * (10.0 - z.ravel()), atol=1e-8)
+    for component in sol.velocity[:2]:
+        assert np.max(np.abs(sol.sample(component, r, z))) < 1e-8
+    assert sol.wall_torque("outer") / sol.wall_torque("inner") == pytest.approx(1.0, abs=1e-9)
+
+
+def test_free_surface_does_not_depend_on_the_pressure_floor():
+    """``P_eff = floored(P, P_min)`` where ``P -> 0``: measured (2026-12-16, H = 10 d,
+    Bo = 0.024, P from 0 to 0.24): mu_w = 0.3997230 (P_min 1e-4), 0.3993952 (1e-6), 0.3993919
+    (1e-8); v_theta at 2 d from the wall the same to 1e-7 between 1e-6 and 1e-8. The floor
+    of the default regularization, 1e-6, is converged to 4e-6 in mu_w."""
+    default, low = solve("on", height=10.0, top="free"), solve("on", height=10.0, top="free", pressure_floor=1e-8)
+    assert abs(default.wall_torque_stress_ratio() - low.wall_torque_stress_ratio()) < 1e-5
+    r = np.linspace(20.0, 50.0, 121)
+    for z in (0.0, 5.0, 10.0):
+        zz = np.full_like(r, z)
+        assert np.max(np.abs(default.sample(default.velocity[2], r, zz) - low.sample(low.velocity[2], r, zz))) < 1e-6

@@ -51,6 +51,8 @@ BAD_INPUT = [
     (["--dim", "axisym", "--H", "0"], ["axisym.height", "0"]),
     (["--dim", "axisym", "--gravity", "maybe"], ["--gravity", "maybe"]),
     (["--dim", "2", "--H", "3"], ["--H", "only with --dim axisym"]),
+    (["--dim", "axisym", "--top", "free"], ["axisym.top", "free", "gravity"]),
+    (["--dim", "axisym", "--top", "open"], ["--top", "open"]),
     (["--mesh", "nonsense"], ["mesh", "nonsense", "coarse"]),
     (["--max-iterations", "0"], ["max_iterations"]),
     (["--tolerance", "0"], ["tolerance"]),

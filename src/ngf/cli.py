@@ -31,6 +31,8 @@ def _annular_parser(sub) -> None:
     p.add_argument("--H", type=float, default=None, help="--dim axisym: H/d, the cell height (default 4)")
     p.add_argument("--gravity", choices=("on", "off"), default=None,
                    help="--dim axisym: body force -rho_s g e_z, Bo = rho_s g d/P_a (default off)")
+    p.add_argument("--top", choices=("frictionless", "free"), default=None,
+                   help="--dim axisym: a frictionless lid (default) or a traction-free surface (needs --gravity on)")
     p.add_argument("--A", type=float, default=1.8, help="nonlocal amplitude (default 1.8)")
     p.add_argument("--mu-s", type=float, default=None, help="static yield stress ratio (default 0.3819)")
     p.add_argument("--b", type=float, default=None, help="local rate sensitivity (default 0.9377)")
@@ -204,12 +206,12 @@ def _cmd_annular(args) -> int:
     sections = {
         "material": _given(mu_s=args.mu_s, b=args.b),
         "geometry": _given(inner_radius=args.inner_radius, outer_radius=args.outer_radius),
-        "axisym": _given(height=args.H, gravity=args.gravity),
+        "axisym": _given(height=args.H, gravity=args.gravity, top=args.top),
         "regularization": _given(fluidity_floor=args.fluidity_floor, smoothing=args.smoothing),
         "solver": _given(max_iterations=args.max_iterations, tolerance=args.tolerance, progress=not args.quiet),
     }
     if sections["axisym"] and args.dim != "axisym":
-        raise InputError("--H/--gravity", sections["axisym"], "only with --dim axisym")
+        raise InputError("--H/--gravity/--top", sections["axisym"], "only with --dim axisym")
     overrides = _given(wall_size=args.wall_size, outer_size=args.outer_size)
     if overrides:
         from .config import mesh_preset

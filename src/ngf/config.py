@@ -135,7 +135,9 @@ class AxisymmetricCell(BaseModel):
     Gravity is the body force ``-rho_s g e_z``; in normalized units its density is the
     number ``Bo = rho_s g d / P_a`` (from the material's dimensional ``rho_s``, ``d``,
     ``P_a``: 0.024 for the default glass beads). The outer wall's mean pressure is ``P_a``.
-    Top and bottom are frictionless walls (no normal flow, no shear traction).
+    The bottom is a frictionless wall (no normal flow, no shear traction); the top either a
+    frictionless lid, or a traction-free surface (then no confining pressure: ``P`` is
+    hydrostatic from 0 at the top, still in units of ``P_a``, which is then only a unit).
     """
 
     model_config = _STRICT
@@ -143,6 +145,16 @@ class AxisymmetricCell(BaseModel):
     gravity: Literal["on", "off"] = Field("off", description="on: body force -rho_s g e_z; off: none (--gravity)")
     acceleration: float = Field(STANDARD_GRAVITY, gt=0, le=1e3,
                                 description="g [m/s^2] when gravity is on, in (0, 1000]")
+    top: Literal["frictionless", "free"] = Field(
+        "frictionless", description="frictionless: a lid (no normal flow, no shear traction; the outer wall's mean "
+        "pressure is P_a); free: a traction-free surface where P -> 0 (needs gravity on) (--top)")
+
+    @model_validator(mode="after")
+    def _free_surface_needs_gravity(self):
+        if self.top == "free" and self.gravity != "on":
+            raise out_of_range("top", self.top, "frictionless without gravity (a free surface needs gravity on "
+                               "to set the pressure)")
+        return self
 
     def weight(self, material: Material) -> float:
         """``Bo = rho_s g d / P_a`` if gravity is on, else 0."""

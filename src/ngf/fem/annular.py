@@ -179,8 +179,9 @@ class SteadyDiscretization:
     set_initial_state: Callable
     pressure: int
     fluidity: int
-    multiplier: int
+    multiplier: int | None  # None: no pressure-level multiplier (a free surface sets the level)
     weight: object = 1.0
+    positive_pressure: bool = True  # iterates must keep P > 0 (not at a free surface, where P -> 0)
 
 
 PLANAR = SteadyDiscretization(
@@ -205,11 +206,14 @@ def solve_steady(run, mesh, disc: SteadyDiscretization, log=print):
 
     q = H1(mesh, order=1).TestFunction()
     pressure_mass = LinearForm(disc.weight * q * dx).Assemble().vec.FV().NumPy().copy()
-    scale_rows = row_scale(space, {disc.pressure: pressure_mass, disc.multiplier: 1.0})  # int q_i (r)
+    fixed = {disc.pressure: pressure_mass, **({} if disc.multiplier is None else {disc.multiplier: 1.0})}
+    scale_rows = row_scale(space, fixed)  # pressure rows: int q_i (r)
     outer_length = Integrate(1, mesh, definedon=mesh.Boundaries("outer"))
 
     def admissible(x):
-        return _pressure_positive(x, disc.pressure)
+        if disc.positive_pressure:
+            return _pressure_positive(x, disc.pressure)
+        return bool(np.all(np.isfinite(x.vec.FV().NumPy())))
 
     frozen = GridFunction(state.components[disc.fluidity].space)
     frozen.vec.data = state.components[disc.fluidity].vec

@@ -12,6 +12,13 @@ pressure is ``P_a`` (``n.D.n = 0`` on a no-slip wall, so this is its mean normal
 one global multiplier; the wall is a cylinder ``r = R_o``, so the mean over its area
 ``2 pi R_o dz`` is the mean over its line ``dz`` (:func:`ngf.fem.forms.pressure_level`).
 
+A free top (``axisym.top = "free"``, gravity on) is traction free, ``sigma n = 0``
+(natural: no ``u_z`` condition, no pressure multiplier); there ``P -> 0`` and the law's
+``P_eff = floored(P, P_min)`` (``regularization.pressure_floor``, a smooth floor
+``P_min + (P + sqrt(P^2 + P_min^2))/2``) keeps the viscosity ``P_eff/g`` and the source
+``sqrt(P_eff)`` finite and real; the exact pressure is still hydrostatic,
+``P = Bo (H - z)``.
+
 Gravity off: the exact solution does not depend on ``z`` and is the 1D annular solution
 (:mod:`ngf.axisym`), with ``u_r = u_z = 0``. Gravity on (``Bo = rho_s g d / P_a``): still
 ``u_r = u_z = 0`` (quasi-static, no centrifugal term), the pressure is hydrostatic,
@@ -40,36 +47,43 @@ from .starts import radial_fields
 U_R, U_Z, U_THETA, PRESSURE, FLUIDITY, MULTIPLIER = range(6)
 
 
-def _spaces(mesh):
+def _spaces(mesh, free_top: bool = False):
+    """``(u_r, u_z, u_theta, P, G[, multiplier])``: the multiplier of the outer wall's mean
+    pressure only under a lid; a free top has no ``u_z = 0`` condition."""
     from ngsolve import H1, NumberSpace
 
     walls = "inner|outer"
     radial = H1(mesh, order=2, dirichlet=walls)
-    axial = H1(mesh, order=2, dirichlet="inner|outer|bottom|top")  # no flow through top and bottom
+    axial = H1(mesh, order=2, dirichlet="inner|outer|bottom" + ("" if free_top else "|top"))
     swirl_ = H1(mesh, order=2, dirichlet=walls)
-    return (radial * axial * swirl_ * H1(mesh, order=1) * H1(mesh, order=2)
-            * NumberSpace(mesh, definedon=mesh.Boundaries("outer")))
+    space = radial * axial * swirl_ * H1(mesh, order=1) * H1(mesh, order=2)
+    return space if free_top else space * NumberSpace(mesh, definedon=mesh.Boundaries("outer"))
 
 
 def _velocity(trial_or_state):
     return tuple(trial_or_state[i] for i in (U_R, U_Z, U_THETA))
 
 
+def _pressure_level(a, space, trial, test, outer_length: float) -> None:
+    """Under a lid: the outer wall's mean pressure is 1 (a free surface needs nothing)."""
+    if len(space.components) > MULTIPLIER:
+        a += forms.pressure_level(trial[PRESSURE], test[PRESSURE], trial[MULTIPLIER], test[MULTIPLIER], outer_length)
+
+
 def _residual_form(space, law: forms.ScaledLaw, outer_length: float, weight: float = 0.0):
-    """Nonlinear residual of ``(u_r, u_z, u_theta, P, G, multiplier)``; ``weight`` is ``Bo``."""
+    """Nonlinear residual of ``(u_r, u_z, u_theta, P, G[, multiplier])``; ``weight`` is ``Bo``."""
     from ngsolve import BilinearForm
 
     trial, test = space.TnT()
     u, w = _velocity(trial), _velocity(test)
-    P, G, lam = trial[PRESSURE], trial[FLUIDITY], trial[MULTIPLIER]
-    q, phi, nu = test[PRESSURE], test[FLUIDITY], test[MULTIPLIER]
+    P, G, q, phi = trial[PRESSURE], trial[FLUIDITY], test[PRESSURE], test[FLUIDITY]
     a = BilinearForm(space)
     bulk = swirl.momentum(law, u, P, G, w) + swirl.incompressibility(u, q)
     if weight:
         bulk += swirl.gravity(weight, w)
     a += bulk.Compile()
     a += swirl.fluidity(law, u, P, G, phi).Compile()
-    a += forms.pressure_level(P, q, lam, nu, outer_length)
+    _pressure_level(a, space, trial, test, outer_length)
     return a
 
 
@@ -79,14 +93,13 @@ def _start_form(space, law: forms.ScaledLaw, fluidity, outer_length: float, weig
 
     trial, test = space.TnT()
     u, w = _velocity(trial), _velocity(test)
-    P, G, lam = trial[PRESSURE], trial[FLUIDITY], trial[MULTIPLIER]
-    q, phi, nu = test[PRESSURE], test[FLUIDITY], test[MULTIPLIER]
+    P, G, q, phi = trial[PRESSURE], trial[FLUIDITY], test[PRESSURE], test[FLUIDITY]
     a = BilinearForm(space)
     a += swirl.frozen_momentum(law, u, P, fluidity, w) + swirl.incompressibility(u, q)
     if weight:
         a += swirl.gravity(weight, w)
     a += forms.hold(G, fluidity, phi)
-    a += forms.pressure_level(P, q, lam, nu, outer_length)
+    _pressure_level(a, space, trial, test, outer_length)
     return a
 
 
@@ -104,20 +117,24 @@ def _set_initial_state(state, run: AnnularRun, weight: float = 0.0) -> None:
     # no slip at rest: the spline of the 1D velocity is not exactly 0 at R_o (6e-5 of W at a
     # gap of 10 d), and Newton never moves Dirichlet values
     set_boundary_values(c[U_THETA], CoefficientFunction(0.0), "outer", exact=True)
-    c[PRESSURE].Set(1 - weight * (y - run.axisym.height / 2))
+    H = run.axisym.height
+    c[PRESSURE].Set(weight * (H - y) if run.axisym.top == "free" else 1 - weight * (y - H / 2))
     c[FLUIDITY].Set(fluidity)
-    c[MULTIPLIER].vec[:] = 0.0
+    if len(c) > MULTIPLIER:
+        c[MULTIPLIER].vec[:] = 0.0
 
 
-def discretization(weight: float) -> SteadyDiscretization:
-    """The meridian half-plane's discretization with gravity ``Bo = weight`` (0: none)."""
+def discretization(weight: float, free_top: bool = False) -> SteadyDiscretization:
+    """The meridian half-plane's discretization with gravity ``Bo = weight`` (0: none) and a
+    lid or a free surface on top."""
     from ngsolve import x
 
     return SteadyDiscretization(
-        spaces=_spaces, law=swirl.swirl_law,
+        spaces=partial(_spaces, free_top=free_top), law=swirl.swirl_law,
         residual_form=partial(_residual_form, weight=weight), start_form=partial(_start_form, weight=weight),
         set_initial_state=partial(_set_initial_state, weight=weight),
-        pressure=PRESSURE, fluidity=FLUIDITY, multiplier=MULTIPLIER, weight=x,
+        pressure=PRESSURE, fluidity=FLUIDITY, multiplier=None if free_top else MULTIPLIER, weight=x,
+        positive_pressure=not free_top,  # P -> 0 at a free surface: P_eff's floor keeps the law real
     )
 
 
@@ -195,9 +212,11 @@ class CellSolution:
         return radius * abs(float(np.dot(res.FV().NumPy(), lift.vec.FV().NumPy())))
 
     def wall_torque_stress_ratio(self) -> float:
-        """``mu_w = tau_w/P_a``: the mean shear stress on the inner wall, ``T / (2 pi R_i^2 H)``."""
-        g = self.run.geometry
-        return self.wall_torque("inner") / (g.inner_radius**2 * self.run.axisym.height)
+        """``mu_w``: the mean shear stress on the inner wall, ``T / (2 pi R_i^2 H)``, over its
+        mean pressure: ``P_a`` under a lid, ``Bo H / 2`` (hydrostatic) under a free surface."""
+        g, cell = self.run.geometry, self.run.axisym
+        mean_pressure = self.weight * cell.height / 2 if cell.top == "free" else 1.0
+        return self.wall_torque("inner") / (g.inner_radius**2 * cell.height * mean_pressure)
 
 
 def solve_annular_axisym(run: AnnularRun, log=print) -> CellSolution:
@@ -206,7 +225,7 @@ def solve_annular_axisym(run: AnnularRun, log=print) -> CellSolution:
     mesh = meridian_mesh(run.geometry, run.axisym.height, run.mesh)
     t_mesh = time.perf_counter() - t0
     weight = run.axisym.weight(run.material)
-    state, law, record = solve_steady(run, mesh, discretization(weight), log)
+    state, law, record = solve_steady(run, mesh, discretization(weight, run.axisym.top == "free"), log)
     timings = {"mesh": t_mesh, "total": time.perf_counter() - t0, **record.timings}
     log(
         f"annular axisym: converged in {record.iterations} Newton steps, {state.space.ndof} DOFs, "
