@@ -132,7 +132,8 @@ def _annular_axisym(run: AnnularRun, log) -> Result:
 
     sol = solve_annular_axisym(run, log=log)
     p = sol.radial_profile(PROFILE_POINTS)
-    cell = {"H_over_d": run.axisym.height, "gravity": run.axisym.gravity, "gravity_number": sol.weight,
+    cell = {"H_over_d": run.axisym.height, "gravity": run.axisym.gravity, "top": run.axisym.top,
+            "gravity_number": sol.weight,
             "profile_z_over_d": float(p["z"][0]), "outer_to_inner_torque": sol.wall_torque("outer") / sol.wall_torque("inner")}
     title = (f"axisymmetric cell, A = {run.material.A:g}, wall speed {run.wall_speed:g}, H/d = {run.axisym.height:g}, "
              f"gravity {run.axisym.gravity}, at z = {p['z'][0]:g} d")
