@@ -27,7 +27,13 @@ from .errors import ConvergenceError, InputError, is_storage_fault  # noqa: E402
 def _annular_parser(sub) -> None:
     p = sub.add_parser("annular", help="steady annular shear without intruder (paper Fig. S1)")
     p.add_argument("--wall-speed", type=float, default=1e-5, help="Omega R_i sqrt(rho_s/P_a), in (0, 1]")
-    p.add_argument("--dim", type=int, default=2, choices=(1, 2), help="1: axisymmetric, 2: finite elements")
+    p.add_argument("--dim", type=_dimension, default=2, choices=(1, 2, "axisym"),
+                   help="1: 1D axisymmetric, 2: planar finite elements, axisym: the cell of height --H on its (r, z) half-plane")
+    p.add_argument("--H", type=float, default=None, help="--dim axisym: H/d, the cell height (default 4)")
+    p.add_argument("--gravity", choices=("on", "off"), default=None,
+                   help="--dim axisym: body force -rho_s g e_z, Bo = rho_s g d/P_a (default off)")
+    p.add_argument("--top", choices=("frictionless", "free"), default=None,
+                   help="--dim axisym: a frictionless lid (default) or a traction-free surface (needs --gravity on)")
     add_material_cell(p)
     p.add_argument("--mesh", default="default", help="mesh preset: coarse, default, fine")
     p.add_argument("--wall-size", type=float, default=None, help="override: element size at the inner wall [d]")
@@ -37,6 +43,11 @@ def _annular_parser(sub) -> None:
     p.add_argument("--max-iterations", type=int, default=None, help="Newton iteration cap (default 30)")
     p.add_argument("--tolerance", type=float, default=None, help="scaled residual tolerance (default 1e-9)")
     _output_args(p)
+
+
+def _dimension(text: str):
+    """``--dim``: the integers 1 and 2, or ``axisym`` (anything else fails argparse's choices)."""
+    return int(text) if text.strip().lstrip("-").isdigit() else text
 
 
 def _intruder_common(p, fluidity_flag: bool = True) -> None:
@@ -92,7 +103,8 @@ def _solve_run(args, run, solve=None) -> int:
     to ``--out`` (default per kind) with its summary line: ``ngf annular``, ``ngf intruder``
     and ``ngf run`` share it, so a run file gives exactly the per-kind command's outputs."""
     if isinstance(run, config.AnnularRun):
-        default, kind_solve, headline = f"out/annular-{run.dim}d", api.run_annular, _annular_headline
+        name = "annular-axisym" if run.dim == "axisym" else f"annular-{run.dim}d"
+        default, kind_solve, headline = f"out/{name}", api.run_annular, _annular_headline
     else:
         default, kind_solve, headline = "out/intruder", api.run_intruder, _intruder_headline
     return _solve_and_write(args, solve or kind_solve, run, _output_dir(args, default), headline)
@@ -215,9 +227,12 @@ def _progress_log(args):
 def _cmd_annular(args) -> int:
     sections = {
         **material_cell_sections(args),
+        "axisym": given(height=args.H, gravity=args.gravity, top=args.top),
         "regularization": given(fluidity_floor=args.fluidity_floor, smoothing=args.smoothing),
         "solver": given(max_iterations=args.max_iterations, tolerance=args.tolerance, progress=not args.quiet),
     }
+    if sections["axisym"] and args.dim != "axisym":
+        raise InputError("--H/--gravity/--top", sections["axisym"], "only with --dim axisym")
     overrides = given(wall_size=args.wall_size, outer_size=args.outer_size)
     if overrides:
         from .config import mesh_preset

@@ -126,12 +126,50 @@ class SolverSettings(BaseModel):
     progress: bool = Field(True, description="print one line per Newton iteration")
 
 
+STANDARD_GRAVITY = 9.80665  # m/s^2
+
+
+class AxisymmetricCell(BaseModel):
+    """The annular cell of ``dim = "axisym"``: height and gravity (the radii are the geometry's).
+
+    Gravity is the body force ``-rho_s g e_z``; in normalized units its density is the
+    number ``Bo = rho_s g d / P_a`` (from the material's dimensional ``rho_s``, ``d``,
+    ``P_a``: 0.024 for the default glass beads). The outer wall's mean pressure is ``P_a``.
+    The bottom is a frictionless wall (no normal flow, no shear traction); the top either a
+    frictionless lid, or a traction-free surface (then no confining pressure: ``P`` is
+    hydrostatic from 0 at the top, still in units of ``P_a``, which is then only a unit).
+    """
+
+    model_config = _STRICT
+    height: float = Field(4.0, gt=0, le=1e4, description="H/d (--H), the height of the cell, in (0, 1e4]")
+    gravity: Literal["on", "off"] = Field("off", description="on: body force -rho_s g e_z; off: none (--gravity)")
+    acceleration: float = Field(STANDARD_GRAVITY, gt=0, le=1e3,
+                                description="g [m/s^2] when gravity is on, in (0, 1000]")
+    top: Literal["frictionless", "free"] = Field(
+        "frictionless", description="frictionless: a lid (no normal flow, no shear traction; the outer wall's mean "
+        "pressure is P_a); free: a traction-free surface where P -> 0 (needs gravity on) (--top)")
+
+    @model_validator(mode="after")
+    def _free_surface_needs_gravity(self):
+        if self.top == "free" and self.gravity != "on":
+            raise out_of_range("top", self.top, "frictionless without gravity (a free surface needs gravity on "
+                               "to set the pressure)")
+        return self
+
+    def weight(self, material: Material) -> float:
+        """``Bo = rho_s g d / P_a`` if gravity is on, else 0."""
+        return material.rho_s * self.acceleration * material.d / material.P_a if self.gravity == "on" else 0.0
+
+
 class AnnularRun(BaseModel):
     """Steady annular shear without intruder (paper Fig. S1)."""
 
     model_config = _STRICT
     wall_speed: float = Field(1e-5, gt=0, le=1, description="Omega R_i sqrt(rho_s/P_a), in (0, 1]")
-    dim: Literal[1, 2] = Field(2, description="1: axisymmetric solver, 2: plane-strain finite elements")
+    dim: Literal[1, 2, "axisym"] = Field(2, description="1: axisymmetric solver, 2: plane-strain finite elements, "
+                                         "axisym: finite elements on the (r, z) half-plane of the cell of height "
+                                         "axisym.height")
+    axisym: AxisymmetricCell = AxisymmetricCell()
     material: Material = Material()
     geometry: AnnulusGeometry = AnnulusGeometry()
     mesh: MeshSettings = MESH_PRESETS["default"]
@@ -145,8 +183,8 @@ class AnnularRun(BaseModel):
 
 
 def _check_cap(run):
-    """The stress-ratio cap of the 2D flow rule must lie above the material's ``mu_s``."""
-    if getattr(run, "dim", 2) == 2 and not run.regularization.stress_ratio_cap > run.material.mu_s:
+    """The stress-ratio cap of the finite-element flow rule must lie above the material's ``mu_s``."""
+    if getattr(run, "dim", 2) != 1 and not run.regularization.stress_ratio_cap > run.material.mu_s:
         raise out_of_range("regularization.stress_ratio_cap", run.regularization.stress_ratio_cap,
                            f"> material.mu_s = {run.material.mu_s:g}")
     return run
