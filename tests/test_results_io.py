@@ -172,9 +172,10 @@ def test_the_papers_numbers_in_the_report_come_from_the_constants(monkeypatch):
 
     summary = json.loads((FULL / "summary.json").read_text())
     for name, value in (("PAPER_CREEP_SLOPE", 9.7e-4), ("PAPER_FLUIDITY_RATIO", 7.5), ("PAPER_LINEAR_UP_TO", 3e-4),
-                        ("PAPER_CRITICAL_FORCE", 3.07)):
+                        ("PAPER_CRITICAL_FORCE", 3.07), ("PAPER_RATE_INDEPENDENT_FORCE_RATIO", 0.9)):
         monkeypatch.setattr(reproduce, name, value)
     report = reproduce._report(summary)
     assert "| 9.7e-4 |" in report and "about 7.5" in report and "linear up to ~3e-4" in report
     assert "| 3.07 |" in report and "differs from 3.07" in report
+    assert "rate-independent for F/F_c <= 0.9," in report and "F/F_c <= 0.95, converging" not in report
     assert "1.3e-3" not in report and "about 6" not in report and "| 2.91 |" not in report

@@ -22,6 +22,7 @@ from .drag import study_checkpoint
 
 PAPER_CREEP_SLOPE = 1.3e-3  # V_c/(Omega R_i) at F/F_c = 0.75, L/d = 24 (Fig. 3)
 PAPER_LINEAR_UP_TO = 1e-3  # Omega R_i below which the paper finds V_c linear in the wall speed (Fig. 3)
+PAPER_RATE_INDEPENDENT_FORCE_RATIO = 0.95  # F/F_c up to which the paper finds the creep rate-independent (Fig. S3)
 RATE_INDEPENDENT_WALL_SPEED = 1e-4  # the slope is fitted on wall speeds up to this
 SPEED_WALK_ABOVE = 0.97  # F/F_c above which force steps walk the speed (the stiff stretch)
 

@@ -21,7 +21,7 @@ from .. import plots
 from ..api import annular_run, run_annular
 from ..errors import ConvergenceError
 from ..results import atomic_write_text, write_curves_csv, write_html
-from .creep import PAPER_CREEP_SLOPE, PAPER_LINEAR_UP_TO
+from .creep import PAPER_CREEP_SLOPE, PAPER_LINEAR_UP_TO, PAPER_RATE_INDEPENDENT_FORCE_RATIO
 from .creep_figures import PAPER_FLUIDITY_RATIO
 from .drag import PAPER_CRITICAL_FORCE
 
@@ -183,7 +183,7 @@ def _creep_rate_dependence(creep: dict) -> list[str]:
     rows = ["### Fig. S3: rate dependence (L/d = 18, 24, 34; wall speeds 1e-5, 1e-4, 1e-3)", "",
             "![Fig. S3](fig_s3.png)", "",
             "(V_c/W) / (V_c/W at W = 1e-5) - 1 (zero: a decade in wall speed gives a decade in V_c;",
-            "the paper: rate-independent for F/F_c <= 0.95, converging to the drag curve above 1):", "",
+            f"the paper: rate-independent for F/F_c <= {PAPER_RATE_INDEPENDENT_FORCE_RATIO:g}, converging to the drag curve above 1):", "",
             "| L/d, W | " + " | ".join(f"{r}" for r in ratios) + " |", "|---" * (len(ratios) + 1) + "|"]
     for L, by_w in table.items():
         for w, row in by_w.items():
