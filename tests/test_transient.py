@@ -95,7 +95,7 @@ def test_history_steadiness_and_local_error():
 
 @pytest.fixture(scope="module")
 def creep_hold():
-    """The creep protocol: F = 1.0 P_a D (below F_c = 2.7 here) held with the wall at rest for
+    """The creep protocol: F = 1.0 P_a D (below F_c = 2.37 here, test_creep.py) held with the wall at rest for
     t = 100, then the wall turns for a travel of 1e-3 d."""
     intruder = api.intruder_run(L=8.0, force=1.0, wall_speed=W, mesh_settings=SMALL_MESH, **SMALL, solver=QUIET)
     run = transient_intruder_run(intruder, hold=100.0, travel=1e-3)
