@@ -143,7 +143,8 @@ def test_force_control_from_the_neighbouring_speed_on_the_paper_geometry():
     chain (two speeds a decade from 1e-2), started from the chain's previous state at
     3.16e-4, comes back to 1e-4. ``ngf reproduce --full`` measured 4.1e-5 on the default
     mesh (``docs/results/full/summary.json``, acceptance "force control"); slow: a cold drag
-    start and seven speed steps, minutes on one thread."""
+    start and the speed steps to 1e-4 (measured 2026-12-16: +3.53e-5, 1995 s of CPU on one
+    thread, 1 h 30 min at load 4-26; ``docs/results/force-control-paper-coarse.txt``)."""
     from ngf.fem.drag_checks import force_control_check
     from ngf.studies.drag import DEFAULT_SPEEDS
 
