@@ -27,6 +27,8 @@ def test_report_section_puts_each_force_beside_the_steady_one_and_the_paper():
     assert "-15.6%" in text  # against 2.91
     quick = "\n".join(route_report(None, None, 2.91))
     assert "Not run in quick mode" in quick and "docs/results/transient/route.md" in quick
+    older = "\n".join(route_report(None, None, 2.91, mode="full"))
+    assert "Not part of this run" in older and "route.md" in older
 
 
 def test_steady_reference_is_the_coarse_chains_force_at_the_routes_speed():

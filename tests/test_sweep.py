@@ -121,8 +121,10 @@ def test_spec_errors_name_the_field(data, words):
 def test_examples_parse():
     quick = load_spec(ROOT / "examples" / "quick-sweep.toml")
     assert len(quick.cases) >= 8 and len(quick.ladders) >= 2
-    for path in (ROOT / "examples").glob("*.toml"):
-        assert load_spec(path).cases
+    from ngf.config import load_run
+
+    for path in (ROOT / "examples").glob("*.toml"):  # run files (one case, ``ngf run``) are named run-*.toml
+        assert load_run(path) if path.name.startswith("run-") else load_spec(path).cases
 
 
 # --- runs ---------------------------------------------------------------------------------

@@ -65,12 +65,13 @@ def paper_route(out: Path, log=print, cases=tuple(ROUTE_CASES)) -> dict:
     return results
 
 
-def route_report(route: dict | None, steady_force: float | None, paper_force: float) -> list[str]:
-    """The report's section "The paper's route"."""
+def route_report(route: dict | None, steady_force: float | None, paper_force: float, mode: str = "quick") -> list[str]:
+    """The report's section "The paper's route" (``route`` None: not part of this run)."""
     lines = ["## The paper's route: time-stepped drag, one factor at a time", ""]
     if not route:
-        return lines + ["Not run in quick mode (each case takes 15-30 minutes): `ngf reproduce --full` runs it; the",
-                        f"committed study is {COMMITTED_STUDY}.", ""]
+        why = ("Not run in quick mode (each case takes 15-30 minutes): `ngf reproduce --full` runs it"
+               if mode == "quick" else "Not part of this run (it predates the study, ngf.studies.paper_route)")
+        return lines + [f"{why}; the committed study is {COMMITTED_STUDY}.", ""]
     lines += [f"`V = {ROUTE_SPEED:g}`, `L/d = 24`, coarse mesh, travel {ROUTE_TRAVEL:g} d (docs/transient.md).", "",
               "| case | what changes | F/(P_a D) | vs steady | vs paper | steps | run time |", "|---|---|---|---|---|---|---|"]
     for name, r in route.items():

@@ -261,7 +261,8 @@ def _report(summary: dict) -> str:
         "F_c by under 8 %).",
         "",
         *_creep_report(summary),
-        *route_report(summary.get("paper_route"), _steady_route_force(summary), PAPER_CRITICAL_FORCE),
+        *route_report(summary.get("paper_route"), _steady_route_force(summary), PAPER_CRITICAL_FORCE,
+                      summary.get("mode", "quick")),
         *([f"**The paper's route failed:** {summary['paper_route_error']}", ""] if summary.get("paper_route_error") else []),
     ]
     return "\n".join(lines)
