@@ -75,7 +75,7 @@ def test_wall_stress_ratio_from_torque_matches_1d():
     assert abs(sol.wall_torque_stress_ratio() - ref.mu_wall) < 0.03 * (ref.mu_wall - mu_s)
 
 
-@pytest.mark.parametrize("factor", [0.5, 2.0])
+@pytest.mark.parametrize("factor", [pytest.param(0.5, marks=pytest.mark.slow), 2.0])  # x0.5: -m slow (CI time)
 def test_regularization_does_not_move_the_profile(factor):
     _, base = profiles(solve("default"))
     _, other = profiles(solve("default", reg_factor=factor))
