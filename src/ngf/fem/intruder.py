@@ -99,7 +99,7 @@ class IntruderProblem:
 
         self.outer_length = Integrate(1, m, definedon=m.Boundaries("outer"))
         self.intruder_length = Integrate(1, m, definedon=m.Boundaries("intruder"))
-        self.disc_area = Integrate(1, m, definedon=m.Materials("intruder")) if self.meshed_disc else 0.0
+        self.disc_area = Integrate(1, m, definedon=m.Materials("intruder")) if self.material else 0.0
         self._scale_cache = None
         self._forms = {}
         self._pdofs = None
@@ -197,19 +197,17 @@ class IntruderProblem:
 
     def row_scale(self):
         """Row divisors: Jacobian diagonal, or test-function integrals for multiplier rows."""
-        from ngsolve import H1, LinearForm, ds, dx
+        from ngsolve import LinearForm, ds, dx
+
+        def integrals(i, measure):  # int phi over the measure for each basis function of component i
+            return LinearForm(self.space.components[i].TestFunction() * measure).Assemble().vec.FV().NumPy().copy()
 
         if self._scale_cache is None:
             m = self.mesh
-            q = H1(m, order=1, definedon=m.Materials("granular")).TestFunction()
-            mass_p = LinearForm(q * dx(definedon=m.Materials("granular"))).Assemble().vec.FV().NumPy().copy()
-            k = H1(m, order=1, definedon=m.Boundaries("intruder")).TestFunction()
-            mass_c = LinearForm(k * ds("intruder")).Assemble().vec.FV().NumPy().copy()
-            fixed = {P_: mass_p, LAM_C: mass_c, LAM_P: 1.0, SPEED: 1.0, RADIAL: 1.0}
+            fixed = {P_: integrals(P_, dx(definedon=m.Materials("granular"))), LAM_C: integrals(LAM_C, ds("intruder")),
+                     LAM_P: 1.0, SPEED: 1.0, RADIAL: 1.0}
             if self.material:
-                q = H1(m, order=1, definedon=m.Materials("intruder")).TestFunction()
-                fixed[P_IN] = LinearForm(q * dx(definedon=m.Materials("intruder"))).Assemble().vec.FV().NumPy().copy()
-                fixed[LAM_IN] = 1.0
+                fixed[P_IN], fixed[LAM_IN] = integrals(P_IN, dx(definedon=m.Materials("intruder"))), 1.0
             self._scale_cache = fixed
         return row_scale(self.space, self._scale_cache)
 

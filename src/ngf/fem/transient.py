@@ -432,9 +432,8 @@ class AnnulusCell:
 
         return row_scale(self.space, {P_: self._pressure_mass, RING: 1.0})
 
-    def pressure_dofs(self) -> np.ndarray:
-        rng = self.space.Range(P_)
-        return np.arange(rng.start, rng.stop)
+    def pressure_dofs(self) -> slice:
+        return block(self.space, P_)
 
     def admissible(self, state) -> bool:
         v = state.vec.FV().NumPy()
