@@ -5,8 +5,8 @@ the 1D solution); Fig. 2 (drag force against speed with the wall at rest; quick:
 on the coarse mesh, one speed a decade; full: ``L/d`` = 18, 24, 34 on the default mesh, two
 speeds a decade, plus Fig. S2a on the coarse and fine meshes); the creep figures 3, 4, 5
 (and in full mode S2b-c, S3) from creep families at ``F = 0.75 F_c`` with our own ``F_c``
-(:mod:`ngf.studies.creep_figures`); in full mode the paper's route, time-stepped drag one
-factor at a time (:mod:`ngf.studies.paper_route`). A figure whose solves fail is reported as
+(:mod:`ngf.studies.creep_figures`); in full mode the paper's route (:mod:`ngf.studies.paper_route`):
+Figs. 2 and 3 with the paper's granular disc, and the time-stepped drag from rest. A figure whose solves fail is reported as
 failed, never replaced by a number.
 """
 
@@ -25,7 +25,7 @@ from ..results import atomic_write_text, write_curves_csv, write_html
 from .creep import PAPER_CREEP_SLOPE, PAPER_LINEAR_UP_TO, PAPER_RATE_INDEPENDENT_FORCE_RATIO
 from .creep_figures import PAPER_FLUIDITY_RATIO
 from .drag import PAPER_CRITICAL_FORCE
-from .paper_route import ROUTE_SPEED, paper_route, route_report
+from .paper_route import ROUTE_SPEED, paper_route, route_figure, route_report
 
 
 
@@ -261,16 +261,21 @@ def _report(summary: dict) -> str:
         "F_c by under 8 %).",
         "",
         *_creep_report(summary),
-        *route_report(summary.get("paper_route"), _steady_route_force(summary), PAPER_CRITICAL_FORCE,
-                      summary.get("mode", "quick")),
+        *route_report(summary.get("paper_route"), _rigid_coarse(summary), _steady_route_force(summary),
+                      PAPER_CREEP_SLOPE, summary.get("creep_slope"), summary.get("mode", "quick")),
         *([f"**The paper's route failed:** {summary['paper_route_error']}", ""] if summary.get("paper_route_error") else []),
     ]
     return "\n".join(lines)
 
 
+def _rigid_coarse(summary: dict) -> dict | None:
+    """ngf's rigid-disc Fig. 2 chain on the paper geometry's coarse mesh (the route's reference)."""
+    return summary.get("fig_2", {}).get("cases", {}).get("L24-coarse")
+
+
 def _steady_route_force(summary: dict) -> float | None:
     """The steady drag force at the route's speed on its mesh (the coarse Fig. 2 chain)."""
-    chain = summary.get("fig_2", {}).get("cases", {}).get("L24-coarse")
+    chain = _rigid_coarse(summary)
     if not chain:
         return None
     speeds = [float(v) for v in chain["speed"]]
@@ -283,9 +288,11 @@ def study_seconds(summary: dict) -> float:
     many runs of ``ngf reproduce`` computed them)."""
     chains = summary.get("fig_2", {}).get("cases", {}).values()
     families = (summary.get("creep") or {}).get("families", {}).values()
-    route = (summary.get("paper_route") or {}).values()
-    return float(sum(c["seconds"] for c in chains) + sum(f["seconds"] for f in families)
-                 + sum(r["seconds"] for r in route))
+    route = summary.get("paper_route") or {}
+    route_seconds = [*(r["seconds"] for r in route.get("transient", {}).values()),
+                     *(c["seconds"] for c in route.get("granular", {}).values()),
+                     *([route["creep"]["seconds"]] if "creep" in route else [])]
+    return float(sum(c["seconds"] for c in chains) + sum(f["seconds"] for f in families) + sum(route_seconds))
 
 
 def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True, engine: dict | None = None) -> dict:
@@ -325,7 +332,10 @@ def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True
             summary["creep"], summary["creep_error"] = {}, str(exc)
     if full:
         try:
-            summary["paper_route"] = paper_route(out, log)
+            from ..model import Material
+
+            summary["paper_route"] = route = paper_route(out, log, engine)
+            route_figure(out, route, _rigid_coarse(summary), Material().mu_s)
         except ConvergenceError as exc:
             log(f"reproduce: the paper's route failed: {exc}")
             summary["paper_route_error"] = str(exc)
