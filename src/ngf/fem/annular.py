@@ -28,7 +28,7 @@ from ..geometry import annulus_mesh
 from . import forms
 from .continuation import ladder
 from .elements import P2, Element
-from .fields import block, row_scale, set_boundary_values
+from .fields import azimuthal, block, row_scale, set_boundary_values
 from .newton import Newton, NewtonRecord
 from .starts import axisymmetric_fields
 
@@ -85,13 +85,10 @@ class AnnularSolution:
         on the inner wall (variationally consistent, far more accurate than the pointwise
         wall stress); divided by the wall length ``2 pi R_i``.
         """
-        from ngsolve import BND, CoefficientFunction, GridFunction, sqrt, x, y
+        from ngsolve import BND, GridFunction
 
         lift = GridFunction(self.state.space)
-        r = sqrt(x * x + y * y)
-        lift.components[0].Set(
-            CoefficientFunction((-y / r, x / r)), BND, definedon=self.mesh.Boundaries("inner")
-        )
+        lift.components[0].Set(azimuthal(), BND, definedon=self.mesh.Boundaries("inner"))
         res = self.state.vec.CreateVector()
         _residual_form(self.state.space, self.law, element=Element(self.run.element)).Apply(self.state.vec, res)
         tangential_force = -float(np.dot(res.FV().NumPy(), lift.vec.FV().NumPy()))
@@ -145,14 +142,13 @@ def _stokes_start_form(space, law: forms.ScaledLaw, fluidity, outer_length: floa
 
 def _set_initial_state(state, run: AnnularRun) -> None:
     """Interpolate the 1D solution: ``u = v(r)/W e_theta``, ``P = 1``, ``G = g(r)/W``."""
-    from ngsolve import CoefficientFunction, sqrt, x, y
+    from ngsolve import CoefficientFunction
 
     velocity, fluidity, _ = axisymmetric_fields(run.geometry, run.material, run.wall_speed,
                                                 run.regularization.fluidity_floor)
-    r = sqrt(x * x + y * y)
     u, P, G, _ = state.components
     u.Set(velocity)
-    set_boundary_values(u, CoefficientFunction((-y / r, x / r)), "inner")
+    set_boundary_values(u, azimuthal(), "inner")
     set_boundary_values(u, CoefficientFunction((0.0, 0.0)), "outer", exact=True)  # the spline is not 0 at R_o
     P.Set(1.0)
     G.Set(fluidity)

@@ -45,6 +45,14 @@ def radial():
     return CoefficientFunction((x / r, y / r))
 
 
+def azimuthal():
+    """``e_theta = e_z x e_r`` (counter-clockwise about the origin) as a CoefficientFunction."""
+    from ngsolve import CoefficientFunction, sqrt, x, y
+
+    r = sqrt(x * x + y * y)
+    return CoefficientFunction((-y / r, x / r))
+
+
 def block(space, i: int) -> slice:
     """The DOF slice of component ``i`` of a compound space."""
     rng = space.Range(i)

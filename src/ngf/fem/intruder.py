@@ -31,7 +31,7 @@ import numpy as np
 from ..config import IntruderRun
 from ..geometry import intruder_centre, intruder_mesh
 from . import forms
-from .fields import block, row_scale, set_boundary_values
+from .fields import azimuthal, block, row_scale, set_boundary_values
 from .newton import Newton, NewtonRecord
 
 U, P_, G_, LAM_P, LAM_C, SPEED, RADIAL, P_IN, LAM_IN = range(9)  # component indices (P_IN, LAM_IN: a granular disc's)
@@ -260,12 +260,10 @@ class IntruderProblem:
     def set_wall_velocity(self, exact: bool = False) -> None:
         """The inner wall's no-slip values (``exact``: the outer wall's zeros too, every
         wall DOF written; see :func:`ngf.fem.fields.set_boundary_values`)."""
-        from ngsolve import CoefficientFunction, sqrt, x, y
+        from ngsolve import CoefficientFunction
 
-        r = sqrt(x * x + y * y)
-        e_theta = CoefficientFunction((-y / r, x / r))
         wall = self.sense * self.run.wall_speed / self.speed_scale
-        set_boundary_values(self.state.components[U], wall * e_theta, "inner", exact=exact)
+        set_boundary_values(self.state.components[U], wall * azimuthal(), "inner", exact=exact)
         if exact:
             set_boundary_values(self.state.components[U], CoefficientFunction((0.0, 0.0)), "outer", exact=True)
 

@@ -35,8 +35,10 @@ def radial_fields(geometry, material, wall_speed: float, fluidity_floor: float, 
 def axisymmetric_fields(geometry, material, wall_speed: float, fluidity_floor: float, nodes: int = 2401):
     """``(u, G, one_d)`` on the plane: :func:`radial_fields` with ``r = |x|`` and
     ``u = u_theta(r) e_theta``."""
-    from ngsolve import CoefficientFunction, sqrt, x, y
+    from ngsolve import sqrt, x, y
+
+    from .fields import azimuthal
 
     r = sqrt(x * x + y * y)
     u_theta, fluidity, one_d = radial_fields(geometry, material, wall_speed, fluidity_floor, r, nodes)
-    return u_theta * CoefficientFunction((-y / r, x / r)), fluidity, one_d
+    return u_theta * azimuthal(), fluidity, one_d

@@ -356,12 +356,13 @@ class TimeStepper:
 
     def wall_stress_ratio(self) -> float:
         """``tau_w/P_a`` on the inner wall from the reaction torque of the stored stress."""
-        from ngsolve import BND, CoefficientFunction, GridFunction, Integrate, InnerProduct, grad, sqrt, x, y
+        from ngsolve import BND, GridFunction, Integrate, InnerProduct, grad
+
+        from .fields import azimuthal
 
         if getattr(self, "_wall_lift", None) is None:
-            r = sqrt(x * x + y * y)
             self._wall_lift = GridFunction(self.cell.space.components[U])
-            self._wall_lift.Set(CoefficientFunction((-y / r, x / r)), BND, definedon=self.cell.mesh.Boundaries("inner"))
+            self._wall_lift.Set(azimuthal(), BND, definedon=self.cell.mesh.Boundaries("inner"))
         region = "granular" if self.cell.filled else None
         force = Integrate(InnerProduct(self.stress(), grad(self._wall_lift)) * self.dx(region), self.cell.mesh)
         R_i = self.cell.run.geometry.inner_radius
@@ -450,10 +451,6 @@ class AnnulusCell:
 
     def set_wall_velocity(self, wall_speed: float) -> None:
         """The inner wall's velocity ``wall_speed e_theta`` (normalized; 0 stops it)."""
-        from ngsolve import CoefficientFunction, sqrt, x, y
+        from .fields import azimuthal, set_boundary_values
 
-        from .fields import set_boundary_values
-
-        r = sqrt(x * x + y * y)
-        e_theta = CoefficientFunction((-y / r, x / r))
-        set_boundary_values(self.state.components[U], (wall_speed / self.speed_scale) * e_theta, "inner", exact=True)
+        set_boundary_values(self.state.components[U], (wall_speed / self.speed_scale) * azimuthal(), "inner", exact=True)
