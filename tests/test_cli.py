@@ -18,17 +18,11 @@ import pytest
 
 import ngf
 import ngf.axisym
-from ngf import cli
+from bad_input import assert_bad_input, run
 from ngf.axisym import solve_axisymmetric
 from sigint import default_sigint
 
 
-def run(argv) -> int:
-    """``cli.main`` with argparse's SystemExit turned into its exit status."""
-    try:
-        return cli.main(argv)
-    except SystemExit as exc:
-        return exc.code
 
 
 BAD_INPUT = [
@@ -65,16 +59,7 @@ BAD_INPUT = [
 def test_bad_input_exits_2_naming_the_field(tmp_path, capsys, no_solve, args, words, dim):
     out = tmp_path / "out"
     extra = [] if dim is None or "--dim" in args else ["--dim", dim]
-    assert run(["annular", *args, *extra, "--out", str(out), "--quiet"]) == 2
-    captured = capsys.readouterr()
-    err = captured.err
-    assert "Traceback" not in err + captured.out
-    for word in words:
-        assert word in err, (word, err)
-    # our own messages are one line; argparse adds its usage text before its one-line error
-    last = err.strip().splitlines()[-1]
-    assert "error:" in last
-    assert not out.exists()
+    assert_bad_input(capsys, ["annular", *args, *extra, "--out", str(out), "--quiet"], words, out)
 
 
 # every other command, and run files: each must be refused before any meshing or solve
@@ -187,20 +172,6 @@ def no_solve(monkeypatch):
     for module, name in ((ngf.api, "run_annular"), (ngf.api, "run_intruder"), (ngf.api, "critical_force"),
                          (ngf.axisym, "calibrate_amplitude"), (drag, "drag_study"), (creep, "creep_study")):
         monkeypatch.setattr(module, name, reached)
-
-
-def assert_bad_input(capsys, argv, words, out=None):
-    """Exit 2, no traceback, each of ``words`` in the message, every line of ours one line."""
-    start = time.perf_counter()
-    assert run(argv) == 2
-    captured = capsys.readouterr()
-    assert "Traceback" not in captured.err + captured.out
-    for word in words:
-        assert word in captured.err, (word, captured.err)
-    assert "error:" in captured.err.strip().splitlines()[-1]
-    assert time.perf_counter() - start < 5  # validation only
-    if out is not None:
-        assert not out.exists()
 
 
 @pytest.mark.parametrize("args, words", BAD_RUNS, ids=[" ".join(a) for a, _ in BAD_RUNS])

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from bad_input import assert_bad_input
 from ngf import api, cli, incline
 from ngf.config import InclineRun, load_run
 
@@ -50,10 +51,7 @@ BAD = [
 
 @pytest.mark.parametrize("argv, words", BAD, ids=[" ".join(a) for a, _ in BAD])
 def test_bad_input_exits_2_naming_the_field(tmp_path, capsys, argv, words):
-    assert cli.main(["incline", *argv, "--out", str(tmp_path / "o"), "--quiet"]) == 2
-    err = capsys.readouterr().err
-    assert all(w in err for w in words), err
-    assert not (tmp_path / "o" / "result.json").exists()
+    assert_bad_input(capsys, ["incline", *argv, "--out", str(tmp_path / "o"), "--quiet"], words, tmp_path / "o")
 
 
 def test_a_bad_choice_is_an_argument_error(tmp_path):

@@ -20,6 +20,7 @@ import json
 import numpy as np
 import pytest
 
+from bad_input import assert_bad_input
 from ngf import api, cli
 from ngf.config import SplitBottomRun, load_run
 from ngf.errors import InputError
@@ -54,10 +55,7 @@ BAD = [
 
 @pytest.mark.parametrize("argv, words", BAD, ids=[" ".join(a) for a, _ in BAD])
 def test_bad_input_exits_2_naming_the_field(tmp_path, capsys, argv, words):
-    assert cli.main(["split-bottom", *argv, "--out", str(tmp_path / "o"), "--quiet"]) == 2
-    err = capsys.readouterr().err
-    assert all(w in err for w in words), err
-    assert not (tmp_path / "o" / "result.json").exists()
+    assert_bad_input(capsys, ["split-bottom", *argv, "--out", str(tmp_path / "o"), "--quiet"], words, tmp_path / "o")
 
 
 @pytest.mark.parametrize("argv", [["--H", "3", "--H-over-Rs", "0.2"], ["--turning", "middle"]])
