@@ -171,3 +171,41 @@ def test_q1_annular_converges_under_refinement():
         ref = axisym.solve_axisymmetric(W, sol.run.material, R_I, R_O)
         errors.append(sol.wall_torque_stress_ratio() - ref.mu_wall)
     assert 0 < errors[1] < errors[0] / 2.5 and errors[0] == pytest.approx(4.5456e-3, rel=1e-3)
+
+
+# --- drag: Q1 against P2 under refinement -------------------------------------------------------
+
+
+def _drag_force(element, h, speed=1e-2):
+    """``F/(P_a D)`` of the steady drag on the reduced geometry (filled disc, walls at rest),
+    ``cold_drag_solve`` at ``speed``; the mesh recipe of docs/results/q1/run_q1.py (intruder
+    ``h``, wall ``h/0.3 * 0.5``, outer ``h/0.3 * 3``, grading 0.3)."""
+    from ngf.fem import intruder_probes as probes
+    from ngf.fem.intruder import IntruderProblem
+    from ngf.fem.intruder_paths import cold_drag_solve
+
+    mesh = {"intruder_size": h, "wall_size": 0.5 * h / 0.3, "outer_size": 3.0 * h / 0.3, "grading": 0.3,
+            "curve_order": 3}
+    run = api.intruder_run(L=L, speed=speed, mesh_settings=mesh, element=element, solver=QUIET,
+                           geometry={"inner_radius": R_I, "outer_radius": R_O, "diameter": 2.0})
+    pb = IntruderProblem(run, speed_scale=speed, log=lambda m: None)
+    pb.set_speed(speed)
+    cold_drag_solve(pb)
+    return probes.forces(pb)["multiplier"]
+
+
+@pytest.mark.slow
+def test_q1_drag_approaches_p2_under_refinement():
+    """At ``V = 1e-2`` the Q1 - P2 drag gap shrinks from 0.39 d to 0.3 d on the intruder:
+    measured (docs/results/q1/README.md) Q1 4.183493 / 4.182622 against P2 4.219607 /
+    4.207456, gaps -0.856 % and -0.590 % (and -0.119 % at 0.2 d, not run here: 8 min).
+    Asserted: Q1 below P2 at both sizes, the gap down by at least 1.25 (measured 1.45) and
+    below 0.8 % at 0.3 d: a Q1 force tending to a value off P2's fails the ratio (its gap
+    does not shrink) or the bound. Slow: four cold drag solves, about 6 min on one core."""
+    gaps = []
+    for h in (0.39, 0.3):
+        q1, p2 = _drag_force("q1", h), _drag_force("p2", h)
+        gaps.append((q1 - p2) / p2)
+    assert gaps[0] < 0 and gaps[1] < 0  # Q1 below P2 at both sizes (measured)
+    assert abs(gaps[1]) < abs(gaps[0]) / 1.25
+    assert abs(gaps[1]) < 8e-3
