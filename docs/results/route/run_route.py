@@ -2,6 +2,7 @@
 
     OMP_NUM_THREADS=1 PYTHONPATH=src python docs/results/route/run_route.py OUT [--sizes 017 coarse]
                                                                         [--no-creep] [--transient uniform]
+                                                                        [--retry-failed]
 
 Runs (or resumes, from ``OUT/cases``) the granular disc's drag chains on the paper geometry,
 its creep family and the named time-stepped cases in this process, then writes
@@ -26,6 +27,7 @@ p.add_argument("out")
 p.add_argument("--sizes", nargs="+", default=["017"])
 p.add_argument("--no-creep", action="store_true")
 p.add_argument("--transient", nargs="*", default=[])
+p.add_argument("--retry-failed", action="store_true", help="run again the points the catalog records as failed")
 args = p.parse_args()
 out = Path(args.out)
 out.mkdir(parents=True, exist_ok=True)
@@ -38,7 +40,7 @@ def log(msg):
 
 quick = json.loads(QUICK.read_text())
 rigid = quick["fig_2"]["cases"]["L24-coarse"]
-route = paper_route(out, log, {"serial": True}, sizes=tuple(args.sizes), creep=not args.no_creep,
+route = paper_route(out, log, {"serial": True, "retry_failed": args.retry_failed}, sizes=tuple(args.sizes), creep=not args.no_creep,
                     transient=tuple(args.transient))
 route_figure(out, route, rigid, Material().mu_s)
 atomic_write_text(out / "route.json", json.dumps(route, indent=1))
