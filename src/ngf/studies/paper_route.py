@@ -170,7 +170,7 @@ def route_report(route: dict | None, rigid: dict | None, steady_force: float | N
     at :data:`ROUTE_SPEED`; ``rigid_slope`` the rigid disc's creep slope of this run."""
     lines = ["## The paper's route: its granular disc and its time stepping", ""]
     if not route:
-        why = ("Not run in quick mode (about 2 hours on one core): `ngf reproduce --full` runs it"
+        why = ("Not run in quick mode (about 3 hours of solver time, measured at load 2-5: the granular chains 40-50 min each, its creep family 20 min, the time-stepped drag 53 min): `ngf reproduce --full` runs it"
                if mode == "quick" else "Not part of this run (it predates the study, ngf.studies.paper_route)")
         return lines + [f"{why}; the committed study is {COMMITTED_STUDY}, its verdict in docs/intruder.md.", ""]
     rigid_fc = rigid["critical_force_over_PaD"] if rigid else None
