@@ -2,7 +2,7 @@
 
     cd /work/wt2 && OMP_NUM_THREADS=1 PYTHONPATH=src python docs/results/q1/run_q1.py annular q1 0.2 3.0 [variant]
     ... run_q1.py transient q1 0.2 3.0
-    ... run_q1.py drag ELEMENT h V1 V2 ... [start=stokes|start=V0]   (steady chain from V = 1e-2 down to V1, V2, ...)
+    ... run_q1.py drag ELEMENT h V1 V2 ... [start=V0]   (steady chain from V = 1e-2 down to V1, V2, ...)
 
 Reduced geometry: ``R_i = 10``, ``R_o = 30`` (annulus, wall speed 1e-5, ``A = 1.8``, grading
 0.25); the drag on ``L = 8``, filled disc, intruder size ``h``, wall ``h/0.3 * 0.5``, outer
@@ -117,31 +117,14 @@ def _drag_mesh(h):
     return {"intruder_size": h, "wall_size": 0.5 * h / 0.3, "outer_size": 3.0 * h / 0.3, "grading": 0.3, "curve_order": 3}
 
 
-def _stokes_after_translation_start(pb):
-    """``start=stokes``: after the translation start, the linear frozen-fluidity Stokes
-    problem at ``beta = 0`` (``residual_form(frozen=...)``, the start problem of ngf's creep
-    and rest paths), so that the ``beta = 0`` Newton of ``cold_drag_solve`` begins from a
-    velocity and pressure in equilibrium with the start's fluidity (cold_start_diag.py)."""
-    from ngsolve import GridFunction
-
-    from ngf.fem.intruder import G_
-
-    translation_start = pb.translation_start
-
-    def start():
-        translation_start()
-        pb.pressure_coupling.Set(0.0)
-        frozen = GridFunction(pb.space.components[G_])
-        frozen.vec.data = pb.state.components[G_].vec
-        pb.record.merge(pb.newton(pb.residual_form(frozen=frozen)).solve(label="stokes start (frozen fluidity)"))
-
-    pb.translation_start = start
-
-
 def drag(element, h, *speeds):
     """``speeds``: the speeds to record, after ``cold_drag_solve`` at 1e-2; optional
-    ``start=stokes`` (:func:`_stokes_after_translation_start`) or ``start=V0`` (the cold
-    solve at the speed ``V0`` instead, then the speed walk to 1e-2 and on)."""
+    ``start=V0`` (the cold solve at the speed ``V0`` instead, then the speed walk to 1e-2 and
+    on). ``start=stokes`` is accepted and changes nothing: the frozen-fluidity Stokes step it
+    used to add here after the translation start is, since issue 15, step 2 of ngf's
+    ``cold_drag_solve`` (``intruder_paths.frozen_stokes_start``); rows of raw.jsonl from
+    before that commit with ``"start": "translation"`` are the old cold start, rows from
+    after it are ``"start": "cold_drag_solve"`` (or ``V0``)."""
     from ngf import api
     from ngf.fem import intruder_probes as probes
     from ngf.fem.elements import pressure_oscillation
@@ -149,16 +132,15 @@ def drag(element, h, *speeds):
     from ngf.fem.intruder_paths import cold_drag_solve, walk_speed
 
     h = float(h)
-    start = next((s.split("=", 1)[1] for s in speeds if s.startswith("start=")), "translation")
+    start = next((s.split("=", 1)[1] for s in speeds if s.startswith("start=")), "cold_drag_solve")
+    start = "cold_drag_solve" if start == "stokes" else start
     speeds = [float(s) for s in speeds if not s.startswith("start=")]
     run = api.intruder_run(L=8.0, speed=1e-2, mesh_settings=_drag_mesh(h), geometry={**SMALL, "diameter": 2.0},
                            element=element, solver={"progress": True})
     t0 = time.perf_counter()
     pb = IntruderProblem(run, speed_scale=1e-2, log=_log)
     first = 1e-2
-    if start == "stokes":
-        _stokes_after_translation_start(pb)
-    elif start != "translation":
+    if start != "cold_drag_solve":
         first = float(start)
     pb.set_speed(first)
     cold_drag_solve(pb)
@@ -169,7 +151,7 @@ def drag(element, h, *speeds):
         _append({"case": "drag", "element": element, "intruder_size": h, "speed": v, "start": start, "elements": pb.mesh.ne,
                  "dofs": pb.space.ndof, "force": f["multiplier"], "force_checks": f, **probes.extremes(pb),
                  "pressure_oscillation": pressure_oscillation(pb.state.components[1], "granular"),
-                 "newton_iterations": pb.record.iterations, "seconds": time.perf_counter() - t0})
+                 "newton_iterations": pb.record.iterations, "factorizations": pb.record.factorizations, "seconds": time.perf_counter() - t0})
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ size = float(sys.argv[2]) if len(sys.argv) > 2 else 0.3
 SMALL_MESH = {**SMALL_MESH, "intruder_size": size}
 t0 = time.time()
 run = intruder_run(L=8.0, speed=1e-2, mesh_settings=SMALL_MESH, **SMALL, solver={"progress": False}, intruder_fluidity=interior)
-pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: None)
+pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: print(m, file=sys.stderr, flush=True))  # the solver log on stderr
 pb.set_speed(1e-2)
 cold_drag_solve(pb)
 def show(V):

@@ -77,16 +77,27 @@ def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
     """Drag (``Omega = 0``) from nothing: the designed continuation.
 
     1. translation start (:meth:`IntruderProblem.translation_start`);
-    2. at pressure coupling ``beta = 0`` (viscosity and source see ``P_a``, not ``P``: a
+    2. the linear Stokes problem with the start's fluidity frozen (:func:`frozen_stokes_start`,
+       one factorization): velocity and pressure in equilibrium with that fluidity;
+    3. at pressure coupling ``beta = 0`` (viscosity and source see ``P_a``, not ``P``: a
        pressure-insensitive nonlocal fluid, well posed), Newton, or if that fails
        pseudo-transient continuation on the fluidity, then Newton;
-    3. ``beta`` walked from 0 to 1 (the model) with step control;
-    4. if the run asks for a fluidity floor below 1e-3 (relative), the floor is walked down
+    4. ``beta`` walked from 0 to 1 (the model) with step control;
+    5. if the run asks for a fluidity floor below 1e-3 (relative), the floor is walked down
        in ``log10`` with step control (a cold solve at 1e-4 fails in its first steps).
 
-    Without step 2 the Newton iterates drive the pressure behind the intruder through zero
+    Without step 3 the Newton iterates drive the pressure behind the intruder through zero
     (the Newtonian-like pressure field of a start is far from the frictional one) and the
-    line search stalls; see docs/intruder.md.
+    line search stalls; see docs/intruder.md. Why step 2 (issue 15): the translation start's
+    velocity is not in equilibrium with any pressure, and its ``mu`` errors are amplified by
+    the local source; from it the ``beta = 0`` Newton wandered on finer meshes of the reduced
+    geometry (P2 at 0.15 and 0.1 d, Q1 at 0.2 d: residual growing, line search stalled) and
+    pseudo-transient continuation then accepted steps whose steady residual grew (to 41.9)
+    and failed at every ``dtau``. From the Stokes state the ``beta = 0`` Newton converged
+    directly in those cases and at 0.3 d, where the old start needed pseudo time (66 Newton
+    iterations for the cold solve there), with the same converged forces
+    (docs/results/q1/README.md, ``start=stokes``; docs/results/cold-start/README.md). The step
+    is always on: measured, it never cost more than it saved on the reduced cases.
     """
     from .continuation import follow_path
 
@@ -94,7 +105,9 @@ def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
     cold = min(max(target.fluidity_floor, COLD_FLUIDITY_FLOOR), 1e-2)
     problem.regularization = target.model_copy(update={"fluidity_floor": cold})
     problem.translation_start()
-    total = pressure_coupling_path(problem)
+    problem.pressure_coupling.Set(0.0)
+    total = frozen_stokes_start(problem)
+    total.merge(pressure_coupling_path(problem))
     if target.fluidity_floor < cold:
 
         def floor_at(log_floor):
@@ -107,6 +120,21 @@ def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
     total.merge(release_cap(problem))
     problem.record.merge(total)
     return total
+
+
+def frozen_stokes_start(problem: IntruderProblem, fluidity=None, label: str = "stokes start (frozen fluidity)"
+                        ) -> NewtonRecord:
+    """The linear start problem: Stokes with the viscosity ``1/G_eff`` of a frozen fluidity
+    (``IntruderProblem.residual_form(frozen=...)``), ``G`` held at it; one factorization.
+    ``fluidity``: a GridFunction of the fluidity space, by default a copy of the state's
+    fluidity. Gives a velocity and pressure in equilibrium with that fluidity (an
+    interpolated or guessed velocity is not). Not added to ``problem.record``."""
+    from ngsolve import GridFunction
+
+    if fluidity is None:
+        fluidity = GridFunction(problem.space.components[G_])
+        fluidity.vec.data = problem.state.components[G_].vec
+    return problem.newton(problem.residual_form(frozen=fluidity)).solve(label=label)
 
 
 def pressure_coupling_path(problem: IntruderProblem) -> NewtonRecord:
@@ -141,8 +169,8 @@ def cold_rest_solve(problem: IntruderProblem, force_over_PaD: float) -> NewtonRe
     problem.set_wall_velocity()
     problem.set_force(force_over_PaD)
     problem.set_pressure(1.0)
-    frozen = GridFunction(problem.space.components[G_])  # G = 0: the floor alone
-    total = problem.newton(problem.residual_form(frozen=frozen)).solve(label="stokes start (floor viscosity)")
+    floor_only = GridFunction(problem.space.components[G_])  # G = 0: the floor alone
+    total = frozen_stokes_start(problem, floor_only, label="stokes start (floor viscosity)")
     total.merge(pressure_coupling_path(problem))
     problem.record.merge(total)
     return total
@@ -186,13 +214,9 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
 
 def free_intruder_solve(problem: IntruderProblem) -> NewtonRecord:
     """Steps 1-3 of :func:`cold_creep_solve`: the force-free intruder in the sheared bed."""
-    from ngsolve import GridFunction
-
     problem.creep_start()
     problem.set_force(0.0)
-    frozen = GridFunction(problem.space.components[G_])
-    frozen.vec.data = problem.state.components[G_].vec
-    total = problem.newton(problem.residual_form(frozen=frozen)).solve(label="stokes start")
+    total = frozen_stokes_start(problem, label="stokes start")
     total.merge(newton_else_pseudo_transient(problem, "free intruder"))  # PTC needed at L/d = 18 (coarse)
     return total
 
