@@ -84,7 +84,11 @@ def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
        pseudo-transient continuation on the fluidity, then Newton;
     4. ``beta`` walked from 0 to 1 (the model) with step control;
     5. if the run asks for a fluidity floor below 1e-3 (relative), the floor is walked down
-       in ``log10`` with step control (a cold solve at 1e-4 fails in its first steps).
+       in ``log10`` with step control (a cold solve at 1e-4 fails in its first steps), each
+       step Newton, else pseudo-transient continuation from the last floor's state (the rigid
+       disc at 0.075 d: plain Newton stalled at ``g_min`` 2.7e-4 with residuals stuck at
+       1e-5-1e-6, also with UMFPACK; with the fallback the walk reached 1e-4,
+       docs/results/cold-start/floor_walk_diag_0.075.txt).
 
     Without step 3 the Newton iterates drive the pressure behind the intruder through zero
     (the Newtonian-like pressure field of a start is far from the frictional one) and the
@@ -112,7 +116,7 @@ def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
 
         def floor_at(log_floor):
             problem.regularization = target.model_copy(update={"fluidity_floor": 10.0**log_floor})
-            return problem.newton(problem.form()).solve(label=f"g_min={10.0**log_floor:.2g}")
+            return newton_else_pseudo_transient(problem, f"g_min={10.0**log_floor:.2g}")
 
         total.merge(follow_path(floor_at, problem.state, np.log10(cold), np.log10(target.fluidity_floor),
                                 first_step=1.0, min_step=1 / 16, log=problem.log))
