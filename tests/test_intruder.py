@@ -229,12 +229,99 @@ def test_faster_drag_needs_more_force(drag):
         pb.state.vec.data = saved
 
 
-@pytest.mark.parametrize("control", [{"speed": 1e-3, "wall_speed": 1e-5}, {"force": 2.0, "wall_speed": 0.0}])
-def test_unsupported_control_is_an_input_error(control):
-    """Speed control with the wall turning, force control with it at rest: refused by the
-    schema (before any meshing), naming wall_speed."""
+def test_speed_control_with_a_turning_wall_is_an_input_error():
+    """Speed control with the wall turning: refused by the schema (before any meshing),
+    naming wall_speed. (Force control with the wall at rest is allowed: F_c decides.)"""
     with pytest.raises(InputError, match="wall_speed"):
-        intruder_run(L=8.0, mesh_settings=SMALL_MESH, **control, **SMALL)
+        intruder_run(L=8.0, mesh_settings=SMALL_MESH, speed=1e-3, wall_speed=1e-5, **SMALL)
+    assert intruder_run(L=8.0, mesh_settings=SMALL_MESH, force=2.0, wall_speed=0.0, **SMALL).force == 2.0
+
+
+# F(1e-7) of this geometry and mesh (drag chain from 1e-2, measured 2026-12-16,
+# docs/intruder.md "Force control with the wall at rest"): the F_c the tests below compare
+# against where only the decision F < F_c or F >= F_c is tested.
+SMALL_CRITICAL_FORCE = 2.378435
+
+
+def _known_critical_force(monkeypatch, value=SMALL_CRITICAL_FORCE):
+    """``ngf.api.critical_force`` replaced by a known value (the calls are recorded)."""
+    import ngf.api
+
+    calls = []
+    monkeypatch.setattr(ngf.api, "critical_force", lambda run, log=None, cache=True: calls.append(run) or value)
+    return calls
+
+
+def _no_mesh(monkeypatch):
+    def reached(*a, **k):
+        raise AssertionError("a mesh was built (a solve was started)")
+
+    monkeypatch.setattr(IntruderProblem, "__post_init__", reached)
+
+
+def test_force_below_fc_with_the_wall_at_rest_is_the_intruder_at_rest(monkeypatch, tmp_path):
+    """F < F_c, the wall at rest: the model's answer, no flow, stated as such; nothing is
+    meshed or solved; result.json (the only file) carries the full config and provenance."""
+    import json
+
+    from ngf.api import run_intruder
+
+    monkeypatch.setenv("NGF_CACHE", str(tmp_path / "cache"))
+    calls = _known_critical_force(monkeypatch)
+    _no_mesh(monkeypatch)
+    run = intruder_run(L=8.0, force=1.8, wall_speed=0.0, mesh_settings=SMALL_MESH, **SMALL)
+    res = run_intruder(run, log=lambda m: None)
+    assert len(calls) == 1 and calls[0] == run  # F_c of this very configuration
+    d = res.data
+    assert d["converged"] and d["state"] == "at_rest" and d["control"] == "force"
+    assert d["intruder_speed"] == 0.0 and d["force_over_PaD"] == 1.8
+    assert d["critical_force_over_PaD"] == SMALL_CRITICAL_FORCE and d["force_ratio"] == pytest.approx(1.8 / SMALL_CRITICAL_FORCE)
+    assert "no flow" in d["note"] and "F_c only as V -> 0" in d["note"]
+    assert not {"residual_history", "fluidity_at_intruder", "max_stress_ratio"} & set(d)  # nothing as if solved
+    res.write(tmp_path / "out")
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["result.json"]
+    written = json.loads((tmp_path / "out" / "result.json").read_text())
+    assert written["config"] == json.loads(json.dumps(run.model_dump()))
+    assert written["ngf_version"] and "radial_profile" not in written
+
+
+def test_cli_force_with_the_wall_at_rest_below_fc(monkeypatch, tmp_path, capsys):
+    """``ngf intruder --force F --wall-speed 0`` below F_c: exit 0, result.json, the F_c step
+    in the progress lines and the summary line saying the intruder is at rest."""
+    import json
+
+    monkeypatch.setenv("NGF_CACHE", str(tmp_path / "cache"))
+    _known_critical_force(monkeypatch)
+    _no_mesh(monkeypatch)
+    out = tmp_path / "rest"
+    argv = ["intruder", "--force", "2.0", "--wall-speed", "0", "--L", "8", "--inner-radius", "10", "--outer-radius", "30",
+            "--intruder-size", "0.3", "--out", str(out)]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    assert "F_c" in captured.err and "at rest" in captured.out
+    d = json.loads((out / "result.json").read_text())
+    assert d["state"] == "at_rest" and d["critical_force_over_PaD"] == SMALL_CRITICAL_FORCE
+    assert d["config"]["force"] == 2.0 and d["config"]["wall_speed"] == 0.0
+
+
+def test_force_above_fc_with_the_wall_at_rest_returns_the_drag_speed(drag, monkeypatch, tmp_path):
+    """F = F(1e-3) of the speed-controlled chain (the ``drag`` fixture), the wall at rest:
+    the drag chain from 1e-2 brackets it, false position and force control come back to
+    V = 1e-3."""
+    from ngf.api import run_intruder
+
+    _, at_1e3 = drag
+    monkeypatch.setenv("NGF_CACHE", str(tmp_path / "cache"))
+    _known_critical_force(monkeypatch)
+    run = intruder_run(L=8.0, force=at_1e3["force"], wall_speed=0.0, mesh_settings=SMALL_MESH, **SMALL)
+    res = run_intruder(run, log=print)
+    d = res.data
+    print(f"recovered V = {d['intruder_speed']:.10g}, {d['newton_iterations']} Newton iterations, "
+          f"{d['timings']['total']:.1f} s, false position {d['false_position']}")
+    assert d["control"] == "force" and d["state"] == "drag" and d["critical_force_over_PaD"] == SMALL_CRITICAL_FORCE
+    assert d["force_over_PaD"] == pytest.approx(at_1e3["force"], rel=1e-9)
+    assert [p["speed"] for p in d["drag_chain"]][:3] == pytest.approx([1e-2, 10**-2.5, 1e-3], rel=1e-12)
+    assert d["intruder_speed"] == pytest.approx(-1e-3, rel=1e-4)
 
 
 def test_neumann_variant_solves_and_reports(tmp_path):

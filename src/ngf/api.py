@@ -436,7 +436,8 @@ def _intruder_problem(run, log):
     if run.wall_speed != 0 or run.speed is None:
         raise InputError(
             "wall_speed/force", {"wall_speed": run.wall_speed, "force": run.force},
-            "drag: wall_speed = 0 with --speed; creep: wall_speed > 0 with --force",
+            "drag: wall_speed = 0 with --speed; creep: wall_speed > 0 with --force (force control with the wall "
+            "at rest is run_intruder's: F_c decides, then a drag chain)",
         )
     start = max(run.speed, COLD_DRAG_SPEED)
     pb = IntruderProblem(run, speed_scale=start, log=log)
@@ -481,12 +482,91 @@ def intruder_result(pb) -> Result:
     return Result(data, profile, writers, profile_key="radial_profile")
 
 
-def run_intruder(run, log=_stderr) -> Result:
-    """Solve one intruder case: drag (``Omega = 0``, speed) or creep (``Omega > 0``, force)."""
+def run_intruder(run, log=_stderr, critical_force_over_PaD: float | None = None, cache: bool = True) -> Result:
+    """Solve one intruder case: drag (``Omega = 0``, speed or force) or creep (``Omega > 0``, force).
+
+    Force with the wall at rest: :func:`drag_at_force` (``critical_force_over_PaD``: the
+    ``F_c`` to compare against, if known; otherwise :func:`critical_force`, ``cache`` as there).
+    """
+    if run.wall_speed == 0 and run.force is not None:
+        return drag_at_force(run, log, critical_force_over_PaD, cache)
     t0 = time.perf_counter()
     pb = _intruder_problem(run, log)
     res = intruder_result(pb)
     res.data["timings"]["total"] = time.perf_counter() - t0
+    return res
+
+
+AT_REST_NOTE = ("below the critical force with the wall at rest the model's steady state is no flow: the intruder at "
+                "rest (the drag curve reaches F_c only as V -> 0); no field was solved")
+
+
+def drag_at_force(run, log=_stderr, critical_force_over_PaD: float | None = None, cache: bool = True) -> Result:
+    """Force control with the wall at rest (``run.force``, ``run.wall_speed = 0``).
+
+    ``F_c`` (:func:`critical_force`: the drag force at ``V = 1e-7``, cached) of the same
+    configuration decides:
+
+    * ``F < F_c``: the model's answer is no flow; the Result says so (``state: "at_rest"``,
+      ``intruder_speed: 0``, the ``F_c`` compared against, a ``note``) and holds no field
+      (only ``result.json``): nothing is solved. Forces between the drag curve's ``V -> 0``
+      limit (about 2 % below ``F(1e-7)`` on the paper geometry, docs/intruder.md) and
+      ``F_c`` would be drags slower than 1e-7; ngf does not resolve them and reports rest.
+    * ``F >= F_c``: a drag chain from ``V = 1e-2`` down in half decades until ``F(V) <= F``
+      (:func:`~ngf.fem.intruder_paths.walk_to_force_bracket`), then false position in
+      ``log V`` under speed control and force control at ``F`` from there
+      (:func:`~ngf.fem.intruder_paths.drag_force_solve`): the usual Result, ``control:
+      "force"``, ``intruder_speed`` the drag speed, ``state: "drag"``.
+
+    Refused with an :class:`InputError` naming ``force`` (exit 2): ``F`` above ``F(1e-2)``
+    (faster drag is outside the designed path: give the speed), and ``F`` at or above
+    ``F_c`` but below this chain's own ``F(1e-7)`` (the chain and the cached ``F_c`` agree
+    to round-off when they come from the same code; a gap means the drag speed would be
+    below 1e-7, where the chain ends). Between ``F_c = F(1e-7)`` and ``F(10^-6.5)`` (0.9 %
+    higher on the paper geometry) the bracket is the chain's last half decade and the speed
+    lies in ``[1e-7, 3.2e-7]``; there ``d ln F/d ln V`` is about 0.006, so the speed is only
+    as well determined as the force (a relative force error ``e`` is ``e/0.006`` in ``V``),
+    and a force-controlled Newton that does not converge raises ConvergenceError.
+    """
+    from .errors import InputError
+    from .fem import intruder_probes as probes
+    from .fem.intruder_paths import drag_force_solve, walk_to_force_bracket
+
+    t0 = time.perf_counter()
+    force, fc, source = run.force, critical_force_over_PaD, "given"
+    if fc is None:
+        source = "cache" if cache and critical_force_file(run).exists() else "computed"
+        log(f"force control with the wall at rest: F_c ({'from the cache' if source == 'cache' else 'computing'})")
+        fc = critical_force(run, log=log, cache=cache)
+    t_fc = time.perf_counter() - t0
+    below = force < fc
+    log(f"F/(P_a D) = {force:.6g} {'<' if below else '>='} F_c = {fc:.6g}: "
+        f"{'the intruder at rest, no flow' if below else 'drag: the chain from V = 1e-2'}")
+    common = {"critical_force_over_PaD": fc, "force_ratio": force / fc, "critical_force_source": source,
+              "critical_force_speed": CRITICAL_FORCE_SPEED}
+    if below:
+        data = {"converged": True, "control": "force", "state": "at_rest", "intruder_speed": 0.0,
+                "force_over_PaD": force, **common, "note": AT_REST_NOTE, "wall_speed": 0.0,
+                "L_over_d": run.geometry.distance, "intruder_fluidity": run.intruder_fluidity,
+                "newton_iterations": 0, "dofs": 0, "timings": {"critical_force": t_fc, "total": time.perf_counter() - t0},
+                "config": run.model_dump(), **provenance()}
+        return Result(data, {})
+    pb = _intruder_problem(run.model_copy(update={"speed": COLD_DRAG_SPEED, "force": None}), log)
+    fastest = probes.forces(pb)["multiplier"]
+    if force > fastest:
+        raise InputError("force", force, f"<= F(V = {COLD_DRAG_SPEED:g}) = {fastest:.6g} with the wall at rest (the drag "
+                         f"path starts at V = {COLD_DRAG_SPEED:g}; faster drag: give the speed)")
+    chain = walk_to_force_bracket(pb, force, CRITICAL_FORCE_SPEED)
+    if chain[-1][1] > force:
+        raise InputError("force", force, f"< F_c = {fc:.8g} (at rest) or >= F(V = {CRITICAL_FORCE_SPEED:g}) = "
+                         f"{chain[-1][1]:.8g} of the drag chain: between the two the drag speed would be below "
+                         f"{CRITICAL_FORCE_SPEED:g}, where the chain ends")
+    visited = drag_force_solve(pb, force, (chain[-1], chain[-2] if len(chain) > 1 else chain[-1]))
+    pb.run = run
+    res = intruder_result(pb)
+    res.data.update(state="drag", **common, drag_chain=[{"speed": v, "force_over_PaD": f} for v, f in chain],
+                    false_position=[{"speed": v, "force_over_PaD": f} for v, f in visited])
+    res.data["timings"].update(critical_force=t_fc, total=time.perf_counter() - t0)
     return res
 
 
@@ -669,21 +749,34 @@ def critical_force_key(drag) -> dict:
     return {"run": keyed, "ngf_source_sha256": source_hash()}
 
 
+def _critical_force_run(run):
+    from .config import INTRUDER_REGULARIZATION
+
+    return run.model_copy(update={"wall_speed": 0.0, "force": None, "speed": CRITICAL_FORCE_SPEED,
+                                  "regularization": INTRUDER_REGULARIZATION})
+
+
+def critical_force_file(run) -> Path:
+    """The cache file of ``F_c`` for the configuration of ``run`` (it may not exist)."""
+    import hashlib
+    import json
+
+    key = critical_force_key(_critical_force_run(run))
+    return critical_force_cache() / f"{hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]}.json"
+
+
 def critical_force(run, log=_stderr, cache: bool = True) -> float:
     """``F_c/(P_a D)`` for the geometry, material, mesh and variant of ``run``: the drag force
     at ``V = 1e-7`` with the wall at rest, computed once (a drag chain from 1e-2, one speed a
     decade) and cached under a hash of :func:`critical_force_key`. ``cache=False`` computes
     it afresh and neither reads nor writes the cache."""
-    import hashlib
     import json
 
     from . import __version__
-    from .config import INTRUDER_REGULARIZATION
 
-    drag = run.model_copy(update={"wall_speed": 0.0, "force": None, "speed": CRITICAL_FORCE_SPEED,
-                                  "regularization": INTRUDER_REGULARIZATION})
+    drag = _critical_force_run(run)
     key = critical_force_key(drag)
-    path = critical_force_cache() / f"{hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]}.json"
+    path = critical_force_file(run)
     if cache and path.exists():
         return json.loads(path.read_text())["critical_force_over_PaD"]
     log(f"critical force for L/d = {run.geometry.distance:g} {'not cached' if cache else '(--no-cache)'}: "

@@ -97,7 +97,9 @@ def _cmd_intruder(args) -> int:
         force = args.force_ratio * fc
     run = api.intruder_run(args.L, args.speed, force, args.wall_speed, args.mesh, **_intruder_sections(args))
     if fc is not None:
-        return _solve_run(args, run, lambda r, log: _with_ratio(api.run_intruder(r, log=log), fc))
+        return _solve_run(args, run, lambda r, log: _with_ratio(api.run_intruder(r, log=log, critical_force_over_PaD=fc), fc))
+    if run.force is not None and run.wall_speed == 0:  # F_c decides (ngf.api.drag_at_force)
+        return _solve_run(args, run, lambda r, log: api.run_intruder(r, log=log, cache=not args.no_cache))
     return _solve_run(args, run)
 
 
@@ -180,6 +182,10 @@ def _with_ratio(result, critical_force: float):
 def _cmd_creep_curve(args) -> int:
     from .studies.creep import creep_study
 
+    for w in args.wall_speeds or [args.wall_speed]:
+        if not w > 0:  # NaN too; the schema allows 0 (force control with the wall at rest: ngf intruder)
+            raise InputError("wall_speed", w, "> 0 in a creep curve (the wall turning); force control with the wall "
+                             "at rest is ngf intruder --force --wall-speed 0")
     sections = _intruder_sections(args)
     fc = args.critical_force
     relative = args.force_ratios or (args.wall_speeds and args.force is None)
@@ -210,6 +216,10 @@ def _solve_and_write(args, solve, run, out: Path, headline) -> int:
     result = solve(run, log=log)
     result.write(out)
     d = result.data
+    if d.get("state") == "at_rest":  # nothing solved (ngf.api.drag_at_force)
+        print(f"at rest: F/(P_a D) = {d['force_over_PaD']:.6g} < F_c = {d['critical_force_over_PaD']:.6g} "
+              f"({d['critical_force_source']}): {d['note']} -> {out}")
+        return 0
     print(
         f"converged: {headline(d)}, {d['newton_iterations']} Newton iterations, "
         f"{d['dofs']} DOFs, {d['timings']['total']:.1f} s -> {out}"
@@ -478,7 +488,8 @@ def build_parser() -> argparse.ArgumentParser:
     _annular_parser(sub)
     _split_bottom_parser(sub)
     _incline_parser(sub)
-    i = sub.add_parser("intruder", help="rigid frictionless intruder: drag (--speed, wall at rest) or creep (--force, wall turning)")
+    i = sub.add_parser("intruder", help="rigid frictionless intruder: drag (--speed, or --force against F_c, wall at rest) "
+                       "or creep (--force, wall turning)")
     ctl = i.add_mutually_exclusive_group(required=True)
     ctl.add_argument("--speed", type=float, help="V sqrt(rho_s/P_a), > 0, against the wall's direction")
     ctl.add_argument("--force", type=float, help="F/(P_a D), > 0, against the wall's direction")

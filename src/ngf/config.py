@@ -394,7 +394,8 @@ CREEP_REGULARIZATION = Regularization()
 
 
 class IntruderRun(_ElementChoice):
-    """Intruder drag or creep: speed control (``speed``) or force control (``force``).
+    """Intruder drag or creep: speed control (``speed``, the wall at rest) or force control
+    (``force``: creep with the wall turning, or drag with it at rest, :func:`ngf.api.run_intruder`).
 
     ``speed`` is ``|V| sqrt(rho_s/P_a)``, ``force`` is ``F/(P_a D)``; both act against the
     inner wall's motion (the paper's set-up), so the reported ``intruder_speed`` (signed along
@@ -428,13 +429,12 @@ class IntruderRun(_ElementChoice):
 
     @model_validator(mode="after")
     def _control(self):
-        """Drag: the wall at rest, the speed given; creep: the wall turning, the force given."""
+        """Drag: the wall at rest, the speed or the force given; creep: the wall turning, the
+        force given (speed control with a turning wall is refused)."""
         if (self.speed is None) == (self.force is None):
             raise out_of_range("speed", self.speed, "give exactly one of speed (V sqrt(rho_s/P_a)) or force (F/(P_a D))")
         if self.speed is not None and self.wall_speed != 0:
             raise out_of_range("wall_speed", self.wall_speed, "0 with speed control (drag); a turning wall needs force control")
-        if self.force is not None and self.wall_speed == 0:
-            raise out_of_range("wall_speed", self.wall_speed, "> 0 with force control (creep); with the wall at rest give speed")
         return self
 
     @model_validator(mode="after")
@@ -517,6 +517,13 @@ class TransientIntruderRun(BaseModel):
     travel: float = Field(1e-2, gt=0, le=1e3, description="largest travel S t [d] (intruder in drag, wall in creep), in (0, 1000]")
     hold: float = Field(0.0, ge=0, le=1e12, description="creep: time the force is held with the wall at rest, "
                         "t sqrt(P_a/rho_s)/d, in [0, 1e12]")
+
+    @model_validator(mode="after")
+    def _creep_needs_the_wall(self):
+        if self.intruder.force is not None and self.intruder.wall_speed == 0:
+            raise out_of_range("intruder.wall_speed", 0.0, "> 0 with force control in a time-stepped run (the creep "
+                               "protocol); force control with the wall at rest is the steady ngf intruder")
+        return self
 
     @model_validator(mode="after")
     def _hold_only_in_creep(self):

@@ -54,11 +54,12 @@ class Result:
 
     def to_json(self) -> dict:
         out = dict(self.data)
-        out[self.profile_key] = {k: _json_list(v) for k, v in self.profile.items()}
+        if self.profile:  # a result with no field (an intruder at rest) has no profile
+            out[self.profile_key] = {k: _json_list(v) for k, v in self.profile.items()}
         return out
 
     def write(self, out_dir: str | Path, extra: dict[str, Callable[[Path], None]] | None = None) -> Path:
-        """Write ``result.json``, ``profile.csv`` and every writer's file into ``out_dir``."""
+        """Write ``result.json``, ``profile.csv`` (if there is a profile) and every writer's file into ``out_dir``."""
         if not self.data.get("converged"):
             raise RuntimeError("refusing to write a result of a solve that did not converge")
         out_dir = Path(out_dir)
@@ -68,7 +69,8 @@ class Result:
         tmp = Path(tempfile.mkdtemp(prefix=".ngf-tmp-", dir=out_dir))
         try:
             (tmp / "result.json").write_text(json.dumps(self.to_json(), indent=1, default=_json_scalar))
-            write_profile_csv(tmp / "profile.csv", self.profile)
+            if self.profile:
+                write_profile_csv(tmp / "profile.csv", self.profile)
             for name, writer in {**self.writers, **(extra or {})}.items():
                 writer(tmp / name)
             for item in sorted(tmp.iterdir(), key=lambda p: p.name == "result.json"):
