@@ -33,11 +33,12 @@ def drag():
     caps = {"released_1e2": pb.regularization.stress_ratio_cap}
     walk_speed(pb, 2e-3)
     caps["at_2e3"] = pb.regularization.stress_ratio_cap
+    force_2e3 = probes.forces(pb)["multiplier"]
     state_2e3 = pb.state.vec.CreateVector()
     state_2e3.data = pb.state.vec
     walk_speed(pb, 1e-3)
     at_1e3 = {"force": probes.forces(pb)["multiplier"], "regularization": pb.regularization, "state_2e3": state_2e3,
-              "caps": caps}
+              "caps": caps, "force_2e3": force_2e3}
     walk_speed(pb, 1e-4)
     return pb, at_1e3
 
@@ -305,23 +306,27 @@ def test_cli_force_with_the_wall_at_rest_below_fc(monkeypatch, tmp_path, capsys)
 
 
 def test_force_above_fc_with_the_wall_at_rest_returns_the_drag_speed(drag, monkeypatch, tmp_path):
-    """F = F(1e-3) of the speed-controlled chain (the ``drag`` fixture), the wall at rest:
-    the drag chain from 1e-2 brackets it, false position and force control come back to
-    V = 1e-3."""
+    """F = F(2e-3) of the speed-controlled chain (the ``drag`` fixture), the wall at rest:
+    the drag chain from 1e-2 brackets it between 10^-2.5 and 1e-2, false position in log V
+    and force control come back to V = 2e-3. (At F(1e-3), a point of the half-decade chain
+    itself, the check was nearly vacuous: measured 2026-12-16, the chain's 1e-3 force was
+    above the target by round-off, false position landed back on 1e-3 and force control
+    converged at iteration 0.)"""
     from ngf.api import run_intruder
 
     _, at_1e3 = drag
     monkeypatch.setenv("NGF_CACHE", str(tmp_path / "cache"))
     _known_critical_force(monkeypatch)
-    run = intruder_run(L=8.0, force=at_1e3["force"], wall_speed=0.0, mesh_settings=SMALL_MESH, **SMALL)
-    res = run_intruder(run, log=print)
+    run = intruder_run(L=8.0, force=at_1e3["force_2e3"], wall_speed=0.0, mesh_settings=SMALL_MESH, **SMALL)
+    res = run_intruder(run, log=lambda m: None)
     d = res.data
-    print(f"recovered V = {d['intruder_speed']:.10g}, {d['newton_iterations']} Newton iterations, "
-          f"{d['timings']['total']:.1f} s, false position {d['false_position']}")
+    print(f"recovered V = {d['intruder_speed']:.10g} (relative error {abs(d['intruder_speed']) / 2e-3 - 1:+.2e}), "
+          f"{d['newton_iterations']} Newton iterations, {d['timings']['total']:.1f} s, false position {d['false_position']}")
     assert d["control"] == "force" and d["state"] == "drag" and d["critical_force_over_PaD"] == SMALL_CRITICAL_FORCE
-    assert d["force_over_PaD"] == pytest.approx(at_1e3["force"], rel=1e-9)
-    assert [p["speed"] for p in d["drag_chain"]][:3] == pytest.approx([1e-2, 10**-2.5, 1e-3], rel=1e-12)
-    assert d["intruder_speed"] == pytest.approx(-1e-3, rel=1e-4)
+    assert d["force_over_PaD"] == pytest.approx(at_1e3["force_2e3"], rel=1e-9)
+    assert [p["speed"] for p in d["drag_chain"]] == pytest.approx([1e-2, 10**-2.5], rel=1e-12)
+    assert len(d["false_position"]) >= 1
+    assert d["intruder_speed"] == pytest.approx(-2e-3, rel=1e-4)
 
 
 def test_neumann_variant_solves_and_reports(tmp_path):
