@@ -307,7 +307,7 @@ def test_cli_force_with_the_wall_at_rest_below_fc(monkeypatch, tmp_path, capsys)
 
 def test_force_above_fc_with_the_wall_at_rest_returns_the_drag_speed(drag, monkeypatch, tmp_path):
     """F = F(2e-3) of the speed-controlled chain (the ``drag`` fixture), the wall at rest:
-    the drag chain from 1e-2 brackets it between 10^-2.5 and 1e-2, false position in log V
+    the drag chain from 1e-2 brackets it between 1e-3 and 10^-2.5, false position in log V
     and force control come back to V = 2e-3. (At F(1e-3), a point of the half-decade chain
     itself, the check was nearly vacuous: measured 2026-12-16, the chain's 1e-3 force was
     above the target by round-off, false position landed back on 1e-3 and force control
@@ -324,7 +324,7 @@ def test_force_above_fc_with_the_wall_at_rest_returns_the_drag_speed(drag, monke
           f"{d['newton_iterations']} Newton iterations, {d['timings']['total']:.1f} s, false position {d['false_position']}")
     assert d["control"] == "force" and d["state"] == "drag" and d["critical_force_over_PaD"] == SMALL_CRITICAL_FORCE
     assert d["force_over_PaD"] == pytest.approx(at_1e3["force_2e3"], rel=1e-9)
-    assert [p["speed"] for p in d["drag_chain"]] == pytest.approx([1e-2, 10**-2.5], rel=1e-12)
+    assert [p["speed"] for p in d["drag_chain"]] == pytest.approx([1e-2, 10**-2.5, 1e-3], rel=1e-12)
     assert len(d["false_position"]) >= 1
     assert d["intruder_speed"] == pytest.approx(-2e-3, rel=1e-4)
 
