@@ -75,7 +75,7 @@ def test_the_source_hash_changes_with_any_source_file(tmp_path):
     assert api.source_hash(package) == before
 
 
-def _fake_creep_result(run, log=None):
+def _fake_creep_result(run, log=None, **options):
     data = {"converged": True, "force_over_PaD": run.force, "intruder_speed": -1e-8, "newton_iterations": 0,
             "dofs": 1, "timings": {"total": 0.0}}
     return Result(data, {"r_over_d": np.array([1.0])}, profile_key="radial_profile")
