@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ngf.api import annular_run, intruder_run
-from ngf.config import MIN_ELEMENTS_AROUND_INTRUDER, load_run, run_from_dict
+from ngf.config import INTRUDER_MESH_PRESETS, MIN_ELEMENTS_AROUND_INTRUDER, load_run, run_from_dict
 from ngf.errors import InputError
 
 # the documented open/closed ranges of the material (model.Material's descriptions)
@@ -47,7 +47,8 @@ positive = st.floats(min_value=0.01, max_value=400)
 @given(r_i=positive, r_o=positive, L=positive, D=st.floats(min_value=0.05, max_value=50))
 def test_intruder_geometry_accepted_iff_the_disc_sits_clear_of_both_walls(r_i, r_o, L, D):
     fits = r_o >= r_i + 4 and L - D / 2 >= 2 and r_o - (r_i + L + D / 2) >= 2
-    resolved = 0.2 <= math.pi * D / MIN_ELEMENTS_AROUND_INTRUDER  # the default 0.2 d on the disc
+    size = INTRUDER_MESH_PRESETS["default"].intruder_size  # a run without a mesh gets the default preset
+    resolved = size <= math.pi * D / MIN_ELEMENTS_AROUND_INTRUDER
     data = {"speed": 1e-3, "geometry": {"inner_radius": r_i, "outer_radius": r_o, "distance": L, "diameter": D}}
     try:
         run = run_from_dict(data)
