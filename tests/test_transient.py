@@ -58,7 +58,7 @@ def long_time():
 
 def test_long_time_limit_is_the_steady_solution(long_time):
     """Started from rest, annular shear reaches the steady state: the wall stress of the
-    steady 2D solver on the same mesh to 1e-4 (measured 2.5e-5) and the 1D velocity profile to
+    steady 2D solver on the same mesh to 1e-4 (measured 3.3e-5, docs/results/transient/annular_limit.txt) and the 1D velocity profile to
     1e-3 of the wall speed (the steady 2D solver's own mesh error here is 7.7e-4)."""
     run, out = long_time
     assert out.phases["shear"]["ended"] == "steady"
@@ -131,6 +131,20 @@ def test_wall_start_makes_the_intruder_creep_along_the_force(creep_hold):
     assert max(r["intruder_speed"] for r in creep) > 0  # carried along at first
     assert creep[-1]["intruder_speed"] < 0  # then creeping along the force
     assert creep[-1]["travel_over_d"] > min(r["travel_over_d"] for r in creep)  # moving along the force again
+
+
+@pytest.mark.slow
+def test_creep_protocol_reaches_the_steady_creep_speed():
+    """The paper's creep protocol to the end: F = 1.78 P_a D (0.75 F_c) held for t = 100 with the
+    wall at rest, then the wall at 1e-5 until the creep speed is steady; against the steady
+    solver's creep solve of the same case (measured -0.78 % after a wall travel of 0.083 d, 59
+    steps, 343 s at load 5: docs/results/transient/creep_to_steady_L8.txt)."""
+    intruder = api.intruder_run(L=8.0, force=1.78, wall_speed=W, mesh_settings=SMALL_MESH, **SMALL, solver=QUIET)
+    steady = api.run_intruder(intruder, log=lambda m: None)["intruder_speed"]
+    run = transient_intruder_run(intruder, hold=100.0, travel=1.0, stepping={"steady_tolerance": 1e-4})
+    out = intruder_history(run, log=lambda m: None)
+    assert out.phases["creep"]["ended"] == "steady"
+    assert steady < 0 and out.stepper.history.rows[-1]["intruder_speed"] == pytest.approx(steady, rel=1e-2)
 
 
 @pytest.fixture(scope="module")
