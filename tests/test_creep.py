@@ -106,7 +106,7 @@ def test_creep_study_writes_the_curve(tmp_path):
 
 @pytest.mark.parametrize("argv, field", [
     (["intruder", "--L", "24", "--force-ratio", "-0.5", "--wall-speed", "1e-5"], "force_ratio"),
-    (["intruder", "--L", "24", "--force", "2.0", "--wall-speed", "0"], "wall_speed"),
+    (["intruder", "--L", "24", "--force", "2.0", "--wall-speed", "-1e-5"], "wall_speed"),
     (["creep-curve", "--L", "24", "--forces", "1.0", "2.0", "--wall-speed", "0"], "wall_speed"),
     (["creep-curve", "--L", "24", "--forces", "1.0", "-2.0", "--wall-speed", "1e-5"], "force"),
     (["creep-curve", "--L", "1.0", "--forces", "1.0", "--wall-speed", "1e-5"], "geometry"),
