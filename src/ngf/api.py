@@ -758,10 +758,13 @@ def _critical_force_run(run):
 
 def critical_force_file(run) -> Path:
     """The cache file of ``F_c`` for the configuration of ``run`` (it may not exist)."""
+    return _cache_file(critical_force_key(_critical_force_run(run)))
+
+
+def _cache_file(key: dict) -> Path:
     import hashlib
     import json
 
-    key = critical_force_key(_critical_force_run(run))
     return critical_force_cache() / f"{hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]}.json"
 
 
@@ -776,7 +779,7 @@ def critical_force(run, log=_stderr, cache: bool = True) -> float:
 
     drag = _critical_force_run(run)
     key = critical_force_key(drag)
-    path = critical_force_file(run)
+    path = _cache_file(key)
     if cache and path.exists():
         return json.loads(path.read_text())["critical_force_over_PaD"]
     log(f"critical force for L/d = {run.geometry.distance:g} {'not cached' if cache else '(--no-cache)'}: "
