@@ -466,11 +466,10 @@ def drag_force_solve(problem: IntruderProblem, force_over_PaD: float, bracket, c
             x_hi, y_hi = x, y
             y_lo, side = (y_lo / 2, side) if side == 1 else (y_lo, 1)
     problem.set_force(force_over_PaD)  # from the state whose force was measured (at its released cap, if raised)
-    rec = problem.newton(problem.form()).solve(label=f"F/(P_a D)={force_over_PaD:.6g} (force control)")
+    problem.solve_steady(label=f"F/(P_a D)={force_over_PaD:.6g} (force control)")
     speed = probes.intruder_speed(problem)
     if abs(abs(speed) / problem.speed_scale - 1) > 1e-3:
         problem.set_scale(abs(speed))
-        rec.merge(problem.newton(problem.form()).solve(label=f"F/(P_a D)={force_over_PaD:.6g}, S = {abs(speed):.4g}"))
-    problem.record.merge(rec)
+        problem.solve_steady(label=f"F/(P_a D)={force_over_PaD:.6g}, S = {abs(speed):.4g}")
     problem.record.merge(release_cap(problem))
     return visited
