@@ -2,7 +2,8 @@
 
     cd /work/wt2 && OMP_NUM_THREADS=1 PYTHONPATH=src python docs/results/q1/run_q1.py annular q1 0.2 3.0 [variant]
     ... run_q1.py transient q1 0.2 3.0
-    ... run_q1.py drag ELEMENT h V1 V2 ... [start=V0]   (steady chain from V = 1e-2 down to V1, V2, ...)
+    ... run_q1.py drag ELEMENT h V1 V2 ... [start=V0] [interior=filled|material]
+        (steady chain from V = 1e-2 down to V1, V2, ...; material: the granular disc)
 
 Reduced geometry: ``R_i = 10``, ``R_o = 30`` (annulus, wall speed 1e-5, ``A = 1.8``, grading
 0.25); the drag on ``L = 8``, filled disc, intruder size ``h``, wall ``h/0.3 * 0.5``, outer
@@ -132,11 +133,13 @@ def drag(element, h, *speeds):
     from ngf.fem.intruder_paths import cold_drag_solve, walk_speed
 
     h = float(h)
-    start = next((s.split("=", 1)[1] for s in speeds if s.startswith("start=")), "cold_drag_solve")
+    options = dict(s.split("=", 1) for s in speeds if "=" in s)
+    start = options.get("start", "cold_drag_solve")
     start = "cold_drag_solve" if start == "stokes" else start
-    speeds = [float(s) for s in speeds if not s.startswith("start=")]
+    interior = options.get("interior", "filled")
+    speeds = [float(s) for s in speeds if "=" not in s]
     run = api.intruder_run(L=8.0, speed=1e-2, mesh_settings=_drag_mesh(h), geometry={**SMALL, "diameter": 2.0},
-                           element=element, solver={"progress": True})
+                           element=element, intruder_fluidity=interior, solver={"progress": True})
     t0 = time.perf_counter()
     pb = IntruderProblem(run, speed_scale=1e-2, log=_log)
     first = 1e-2
@@ -148,7 +151,7 @@ def drag(element, h, *speeds):
         if v != first:
             walk_speed(pb, v)
         f = probes.forces(pb)
-        _append({"case": "drag", "element": element, "intruder_size": h, "speed": v, "start": start, "elements": pb.mesh.ne,
+        _append({"case": "drag", "element": element, "interior": interior, "intruder_size": h, "speed": v, "start": start, "elements": pb.mesh.ne,
                  "dofs": pb.space.ndof, "force": f["multiplier"], "force_checks": f, **probes.extremes(pb),
                  "pressure_oscillation": pressure_oscillation(pb.state.components[1], "granular"),
                  "newton_iterations": pb.record.iterations, "factorizations": pb.record.factorizations, "seconds": time.perf_counter() - t0})
