@@ -32,7 +32,7 @@ def quiet(msg):
 def drag(initial_state):
     intr = api.intruder_run(L=8.0, speed=V, mesh_settings=SMALL_MESH, **SMALL, solver={"progress": False})
     run = transient_intruder_run(intr, travel=TRAVEL,
-                                 stepping={"initial_state": initial_state, "steady_tolerance": 0.0})
+                                 stepping={"initial_state": initial_state, "steady_tolerance": None})
     t0 = time.perf_counter()
     out = intruder_history(run, log=quiet)
     return out, time.perf_counter() - t0
