@@ -23,6 +23,7 @@ from .config import AnnularRun, mesh_preset, validate
 from .results import Result, provenance, read_velocity_profile
 
 PROFILE_POINTS = 401
+SHEAR_ZONE_LEVELS = 10  # heights of the split-bottom cell's bulk shear-zone fits
 
 
 def _stderr(msg: str) -> None:
@@ -229,6 +230,7 @@ def run_split_bottom(run, log=_stderr) -> Result:
     cell = run.cell
     p = sol.surface_profile(PROFILE_POINTS)
     fit = sol.shear_zone(PROFILE_POINTS)
+    depth = sol.shear_zone_by_depth(SHEAR_ZONE_LEVELS, PROFILE_POINTS)
     profile = {
         "r_over_d": p["r"],
         "v_over_wall_speed": p["omega_over_Omega"],
@@ -245,6 +247,9 @@ def run_split_bottom(run, log=_stderr) -> Result:
                            else "v/(Omega r) = 1/2 - 1/2 erf((r - R_c)/W)",
                            "method": "scipy.optimize.curve_fit on the surface profile", "rms": fit["rms"],
                            "points": PROFILE_POINTS},
+        "shear_zone_by_depth": {"z_over_d": depth["z"].tolist(), "center_over_d": depth["centre"].tolist(),
+                                "width_over_d": depth["width"].tolist(), "fit_rms": depth["rms"].tolist(),
+                                "note": "the same erf fit of omega(r)/Omega at each height z (z = H: the surface)"},
         "surface_profile_note": "v_over_wall_speed is omega(r)/Omega = v_theta/(Omega r) at z = H (the papers' "
                                 "quantity); v_theta_over_Omega_R is v_theta/(Omega R)",
         "units": "lengths in d, stresses in rho_s g d, speeds in sqrt(g d), fluidity in sqrt(g/d)",
@@ -252,7 +257,17 @@ def run_split_bottom(run, log=_stderr) -> Result:
         "max_stress_ratio": float(np.max(sol.sample(sol.stress_ratio_cf(), *_cell_grid(cell)))),
         "config": run.model_dump(), **provenance(), **_solve_record(run, sol),
     }
-    return Result(data, profile, {"fields.vtu": lambda path: write_vtu(sol, path)}, profile_key="surface_profile")
+    writers = {"fields.vtu": lambda path: write_vtu(sol, path),
+               "meridian.csv": lambda path: _write_meridian(sol, path)}
+    return Result(data, profile, writers, profile_key="surface_profile")
+
+
+def _write_meridian(sol, path: Path) -> None:
+    """``r_over_d, z_over_d, v_over_wall_speed`` (``omega/Omega``) on a grid of the meridian plane."""
+    from .results import write_profile_csv
+
+    m = sol.meridian()
+    write_profile_csv(path, {"r_over_d": m["r"], "z_over_d": m["z"], "v_over_wall_speed": m["omega_over_Omega"]})
 
 
 def _cell_grid(cell, n: int = 61):
@@ -337,11 +352,6 @@ def run_stopping_height(run, log=_stderr) -> Result:
     incline.check_inputs(run)
     t0 = time.perf_counter()
     closed = incline.stopping_height_closed_form(run.theta_deg, run.material, run.base_fluidity)
-    if closed == 0:
-        from .errors import InputError
-
-        raise InputError("base_fluidity", run.base_fluidity, "zero for --stopping-height (with zero flux at the base the "
-                         "uniform mode grows at every H: H_stop = 0)")
     eigen = incline.stopping_height_eigen(run)
     t_eigen = time.perf_counter() - t0
     cont = incline.stopping_height_continuation(run, 3 * closed, log=log)

@@ -374,7 +374,13 @@ def _cmd_reproduce(args) -> int:
     if args.serial or args.workers is not None or args.scheduler:
         engine.update(serial=args.serial, n_workers=args.workers, scheduler=args.scheduler)
     try:
-        summary = reproduce(out, full=args.full, log=_progress_log(args), creep=not args.no_creep, engine=engine)
+        if args.only == "split-bottom":
+            from .studies.reproduce import add_split_bottom
+
+            mode = "full" if args.full else "quick" if args.quick else None
+            summary = add_split_bottom(out, log=_progress_log(args), mode=mode)
+        else:
+            summary = reproduce(out, full=args.full, log=_progress_log(args), creep=not args.no_creep, engine=engine)
     except KeyboardInterrupt:
         print(f"ngf: interrupted; finished studies are kept in {out}, re-run the same command to resume",
               file=sys.stderr)
@@ -526,6 +532,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default=None, help="output directory (default out/reproduce)")
     r.add_argument("--quiet", action="store_true")
     r.add_argument("--no-creep", action="store_true", help="only Figs. S1, 2 (and S2a): skip the creep figures")
+    r.add_argument("--only", choices=("split-bottom",), default=None,
+                   help="split-bottom: add that section to the finished run in --out (its mode) and re-render the report")
     where = r.add_mutually_exclusive_group()
     where.add_argument("--serial", action="store_true", help="run the studies in this process (quick mode's default)")
     where.add_argument("--workers", type=int, default=None, help="LocalCluster workers (full mode: one per core)")

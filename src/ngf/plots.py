@@ -195,3 +195,74 @@ def history(path: Path, time, series) -> None:
         ax.set_ylabel(label)
     np.atleast_1d(axes)[-1].set_xlabel("t sqrt(P_a/rho_s)/d")
     _finish(fig, path, *np.atleast_1d(axes))
+
+
+def shear_zone_profiles(path: Path, curves, fits, split_radius: float):
+    """The split-bottom cell's surface profiles ``omega/Omega`` against ``r/d`` (``curves``:
+    ``(label, r, omega)``), each with its fitted error function dashed (``fits``:
+    ``(r, erf profile)`` in the same order); the split ``R_s`` dotted."""
+    fig, ax = plt.subplots(figsize=(5.6, 4.0))
+    for (label, r, w), (rf, wf) in zip(curves, fits):
+        line, = ax.plot(r, w, label=label)
+        ax.plot(rf, wf, "--", color=line.get_color(), lw=1)
+    ax.axvline(split_radius, ls=":", color="k", lw=1, label=f"$R_s$ = {split_radius:g} d")
+    ax.plot([], [], "--", color="0.4", lw=1, label="erf fit")
+    ax.set_xlabel(r"$r/d$")
+    ax.set_ylabel(r"$\omega/\Omega$ at the surface")
+    ax.set_ylim(-0.02, 1.02)
+    _finish(fig, path, ax)
+
+
+def shear_zone_laws(path: Path, H_over_Rs, shift, law_shift, H, W, exponent: float | None):
+    """Left: ``(R_s - R_c)/R_s`` against ``H/R_s`` (log-log) with the experiments'
+    ``(H/R_s)^(5/2)``; right: ``W/d`` against ``H/d`` with the fitted power and a line of
+    slope 2/3 through the middle point."""
+    fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.8))
+    a.loglog(H_over_Rs, shift, "o", label="ngf (erf fit)")
+    a.loglog(H_over_Rs, law_shift, "--", color="k", lw=1, label=r"experiments: $(H/R_s)^{5/2}$")
+    a.set_xlabel(r"$H/R_s$")
+    a.set_ylabel(r"$(R_s - R_c)/R_s$")
+    H, W = np.asarray(H, float), np.asarray(W, float)
+    b.loglog(H, W, "o", label="ngf" + (f": $W \\sim H^{{{exponent:.2f}}}$" if exponent is not None else ""))
+    mid = len(H) // 2
+    b.loglog(H, W[mid] * (H / H[mid]) ** (2 / 3), "--", color="k", lw=1, label=r"experiments: $W \sim H^{2/3}$")
+    b.set_xlabel(r"$H/d$")
+    b.set_ylabel(r"$W/d$")
+    _finish(fig, path, a, b)
+
+
+def shear_zone_bulk(path: Path, grid: dict, depth: dict, split_radius: float, title: str = ""):
+    """The shear zone in the bulk, as Fenistein & van Hecke draw it: contours of
+    ``omega/Omega`` (0.1 ... 0.9) in the meridian plane ``(r, z)`` and the fitted centre
+    ``R_c(z)`` with ``R_c -+ W`` at each height (``depth``: ``z``, ``centre``, ``width``)."""
+    r, z, w = (np.asarray(grid[k], float) for k in ("r_over_d", "z_over_d", "v_over_wall_speed"))
+    n_z = int(np.sum(r == r[0]))  # the grid is flattened with z varying fastest
+    shape = (len(r) // n_z, n_z)
+    fig, ax = plt.subplots(figsize=(7.2, 3.6))
+    cs = ax.contour(r.reshape(shape), z.reshape(shape), w.reshape(shape), levels=np.linspace(0.1, 0.9, 9),
+                    cmap="viridis", linewidths=1)
+    ax.clabel(cs, fmt="%.1f", fontsize=6)
+    zc, c, wd = (np.asarray(depth[k], float) for k in ("z", "centre", "width"))
+    ax.plot(c, zc, "o-", color="C3", ms=3, label=r"centre $R_c(z)$ (erf fit)")
+    ax.fill_betweenx(zc, c - wd, c + wd, color="C3", alpha=0.15, label=r"$R_c \pm W$")
+    ax.axvline(split_radius, ls=":", color="k", lw=1, label=f"$R_s$ = {split_radius:g} d")
+    ax.set_xlim(max(0.0, float(np.min(c - 3 * wd))), float(r.max()))  # the zone and the wall, not the resting core
+    ax.set_xlabel(r"$r/d$")
+    ax.set_ylabel(r"$z/d$")
+    ax.set_aspect("equal")
+    if title:
+        ax.set_title(title, fontsize=9)
+    _finish(fig, path, ax)
+
+
+def stopping_height(path: Path, theta, H_stop, theta_line, closed_form_line, yield_angle: float):
+    """``H_stop/d`` against the incline angle: the flowing branch's end (points) and the
+    closed form ``pi A/(2 sqrt(tan theta - mu_s))`` (line); the yield angle dotted."""
+    fig, ax = plt.subplots(figsize=(5.2, 4.0))
+    ax.plot(theta_line, closed_form_line, "-", color="k", lw=1, label=r"closed form $\pi A/(2\sqrt{\tan\theta-\mu_s})$")
+    ax.plot(theta, H_stop, "o", label="ngf: end of the flowing branch")
+    ax.axvline(yield_angle, ls=":", color="k", lw=1, label=rf"$\theta_s$ = {yield_angle:.2f}$^\circ$")
+    ax.set_xlabel(r"$\theta$ [deg]")
+    ax.set_ylabel(r"$H_{stop}/d$")
+    ax.set_yscale("log")
+    _finish(fig, path, ax)

@@ -130,6 +130,18 @@ def atomic_write_text(path: Path, text: str) -> None:
         tmp.write_text(text)
 
 
+def cached_case(case_dir: Path, solve, log=print, label: str | None = None) -> dict:
+    """``result.json`` of ``case_dir`` if it exists, else ``solve()`` (a Result) written there;
+    the result's JSON either way (studies rerun only what is missing on disk)."""
+    case_dir = Path(case_dir)
+    if (case_dir / "result.json").exists():
+        return json.loads((case_dir / "result.json").read_text())
+    log(f"reproduce: running {label or case_dir.name}")
+    result = solve()
+    result.write(case_dir)
+    return result.to_json()
+
+
 def write_profile_csv(path: Path, profile: dict[str, np.ndarray]) -> None:
     names = list(profile)
     with open(path, "w", newline="") as fh:

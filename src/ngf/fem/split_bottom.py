@@ -177,6 +177,29 @@ class SplitBottomSolution(CellSolution):
         p = self.surface_profile(n)
         return fit_shear_zone(p["r"], p["omega_over_Omega"], self.run.cell)
 
+    def angular_velocity(self, r, z) -> np.ndarray:
+        """``omega/Omega = v_theta/(Omega r) = u_theta R / r`` at the points ``(r, z)``, ``r > 0``."""
+        return self.sample(self.velocity[2], r, z) * self.run.cell.radius / np.asarray(r, float)
+
+    def meridian(self, n_r: int = 81, n_z: int = 41) -> dict[str, np.ndarray]:
+        """``omega/Omega`` on a grid of the meridian plane: ``r`` from ``R/n_r`` to ``R``,
+        ``z`` from 0 to ``H`` (flattened, ``z`` varying fastest)."""
+        cell = self.run.cell
+        r, z = np.meshgrid(np.linspace(cell.radius / n_r, cell.radius, n_r), np.linspace(0.0, cell.height, n_z),
+                           indexing="ij")
+        return {"r": r.ravel(), "z": z.ravel(), "omega_over_Omega": self.angular_velocity(r.ravel(), z.ravel())}
+
+    def shear_zone_by_depth(self, levels: int = 10, n: int = 401) -> dict[str, np.ndarray]:
+        """The shear zone in the bulk: :func:`fit_shear_zone` of ``omega(r)/Omega`` at the
+        heights ``z = H k/levels``, ``k = 1..levels`` (``z = H``: the surface fit). Its centre
+        ``R_c(z)`` runs from the split (``z -> 0``) inward toward the surface, the
+        "trumpet" of Fenistein, van de Meent & van Hecke (PRL 2004)."""
+        cell = self.run.cell
+        r = np.linspace(cell.radius / n, cell.radius, n)
+        heights = cell.height * np.arange(1, levels + 1) / levels
+        fits = [fit_shear_zone(r, self.angular_velocity(r, np.full_like(r, z)), cell) for z in heights]
+        return {"z": heights, **{k: np.array([f[k] for f in fits]) for k in ("centre", "width", "rms")}}
+
 
 def solve_split_bottom(run: SplitBottomRun, log=print) -> SplitBottomSolution:
     """Steady flow of the split-bottom cell; raises ConvergenceError on failure.

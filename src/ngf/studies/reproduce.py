@@ -21,23 +21,18 @@ import numpy as np
 from .. import plots
 from ..api import annular_run, run_annular
 from ..errors import ConvergenceError
-from ..results import atomic_write_text, write_curves_csv, write_html
+from ..results import atomic_write_text, cached_case, write_curves_csv, write_html
 from .creep import PAPER_CREEP_SLOPE, PAPER_LINEAR_UP_TO, PAPER_RATE_INDEPENDENT_FORCE_RATIO
 from .creep_figures import PAPER_FLUIDITY_RATIO
 from .drag import PAPER_CRITICAL_FORCE
 from .paper_route import ROUTE_SPEED, paper_route, route_figure, route_report
+from .split_bottom import split_bottom_section, split_bottom_report
 
 
 
 def _case(out: Path, name: str, log, **kwargs):
     """Run one annular case, or reuse its result.json if it already exists."""
-    case_dir = out / "cases" / name
-    if (case_dir / "result.json").exists():
-        return json.loads((case_dir / "result.json").read_text())
-    log(f"reproduce: running {name}")
-    result = run_annular(annular_run(**kwargs), log=log)
-    result.write(case_dir)
-    return result.to_json()
+    return cached_case(out / "cases" / name, lambda: run_annular(annular_run(**kwargs), log=log), log)
 
 
 def figure_s1(out: Path, full: bool, log) -> dict:
@@ -214,7 +209,8 @@ def _report(summary: dict) -> str:
         "# ngf reproduction of Henann & Kamrin, *mechanically-induced creep*",
         "",
         f"mode: {summary['mode']}, ngf {summary['ngf_version']}; this run {summary['seconds']:.0f} s; the drag chains'",
-        f"and creep families' own run times add up to {summary['study_seconds']:.0f} s (studies found finished",
+        f"and creep families' own run times add up to {summary.get('study_seconds', study_seconds(summary)):.0f} s "
+        "(studies found finished",
         "on disk are reused, not rerun; with several workers they overlap)",
         "",
         "## Fig. S1: annular shear without intruder (A = 1.8, wall speed 1e-5)",
@@ -264,6 +260,7 @@ def _report(summary: dict) -> str:
         *route_report(summary.get("paper_route"), _rigid_coarse(summary), _steady_route_force(summary),
                       PAPER_CREEP_SLOPE, summary.get("creep_slope"), summary.get("mode", "quick")),
         *([f"**The paper's route failed:** {summary['paper_route_error']}", ""] if summary.get("paper_route_error") else []),
+        *split_bottom_report(summary.get("split_bottom")),
     ]
     return "\n".join(lines)
 
@@ -339,10 +336,36 @@ def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True
         except ConvergenceError as exc:
             log(f"reproduce: the paper's route failed: {exc}")
             summary["paper_route_error"] = str(exc)
+    summary["split_bottom"] = split_bottom_section(out, full, log)
     summary["seconds"] = time.perf_counter() - t0
     summary["study_seconds"] = study_seconds(summary)
+    _write(out, summary)
+    return summary
+
+
+def _write(out: Path, summary: dict) -> None:
+    """``summary.json``, ``report.md`` and ``report.html`` of ``summary``."""
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
     report = _report(summary)
     atomic_write_text(out / "report.md", report)
     write_html(out / "report.html", report, "ngf reproduction of Henann & Kamrin")
+
+
+def add_split_bottom(out: str | Path, log=print, mode: str | None = None) -> dict:
+    """``ngf reproduce --only split-bottom``: run the split-bottom section alone in the mode
+    of the existing run in ``out`` (its ``summary.json``), add it to that summary and render
+    the report again. The run's other sections and its own ``seconds`` are kept as they were;
+    the section states its own run time."""
+    from ..errors import InputError
+
+    out = Path(out)
+    try:
+        summary = json.loads((out / "summary.json").read_text())
+    except (OSError, ValueError):
+        raise InputError("--out", str(out), "the directory of a finished `ngf reproduce` run (its summary.json) "
+                         "for --only split-bottom") from None
+    if mode is not None and mode != summary.get("mode"):
+        raise InputError("--only", "split-bottom", f"the mode of the run in {out} ({summary.get('mode')}), not --{mode}")
+    summary["split_bottom"] = split_bottom_section(out, summary.get("mode") == "full", log)
+    _write(out, summary)
     return summary
