@@ -368,3 +368,61 @@ def test_cli_bad_input_exits_2(tmp_path, capsys):
     assert cli.main(["sweep", "status"]) == 2
     assert cli.main(["sweep", "status", str(tmp_path)]) == 2
     assert cli.main(["sweep", "export", str(tmp_path)]) == 2
+
+
+def test_split_bottom_sweep_runs_each_height_cold(tmp_path):
+    """Two heights of the reduced cell (R = 30 d, R_s = 24 d, coarse mesh): the shear zone's
+    centre moves inward as H grows (measured R_c = 23.43 d at H = 4.8 d, 22.72 d at 7.2 d)."""
+    spec = write_spec(tmp_path, """
+        [sweep]
+        name = "sb"
+        kind = "split_bottom"
+        [base]
+        mesh = "coarse"
+        cell = { radius = 30.0, split_radius = 24.0 }
+        [axes]
+        "cell.height" = [4.8, 7.2]
+    """)
+    summary = run_sweep(spec, tmp_path / "out", serial=True, progress=False)
+    assert summary["counts"]["done"] == 2 and summary["ladders"] == 2
+    table = sorted(rows(tmp_path / "out"), key=lambda r: json.loads(r["params"])["cell.height"])
+    assert [r["start"] for r in table] == ["cold", "cold"] and [r["kind"] for r in table] == ["split_bottom"] * 2
+    low, high = (json.loads(r["scalars"]) for r in table)
+    assert 24.0 > low["shear_zone_center_over_d"] > high["shear_zone_center_over_d"]
+    assert high["shear_zone_width_over_d"] > low["shear_zone_width_over_d"]
+    assert (tmp_path / "out" / table[0]["result_dir"] / "meridian.csv").exists()
+
+
+def test_incline_and_stopping_height_sweeps(tmp_path):
+    """Flowing layers (faster when thicker) and H_stop against its closed form (5e-7 measured)."""
+    flow = write_spec(tmp_path, """
+        [sweep]
+        name = "incline"
+        kind = "incline"
+        [axes]
+        height = [5.0, 10.0]
+    """, "flow.toml")
+    stop = write_spec(tmp_path, """
+        [sweep]
+        name = "hstop"
+        kind = "stopping_height"
+        [base]
+        solver = { points = 16 }
+        [axes]
+        theta_deg = [25.0]
+    """, "stop.toml")
+    assert run_sweep(flow, tmp_path / "flow", serial=True, progress=False)["counts"]["done"] == 2
+    thin, thick = sorted((json.loads(r["scalars"]) for r in rows(tmp_path / "flow")), key=lambda s: s["H_over_d"])
+    assert thick["surface_speed"] > thin["surface_speed"] > 0
+    assert run_sweep(stop, tmp_path / "stop", serial=True, progress=False)["counts"]["done"] == 1
+    (s,) = results(tmp_path / "stop").values()
+    assert s["H_stop_over_d"] == pytest.approx(s["H_stop_over_d_closed_form"], rel=1e-5)
+
+
+@pytest.mark.parametrize("base, words", [({"theta_deg": 20.0}, ["theta_deg", "theta_s"]),
+                                         ({"base_fluidity": "zero_flux"}, ["base_fluidity"]),
+                                         ({"fluidity_law": "steady"}, ["fluidity_law"])])
+def test_a_stopping_height_sweep_without_a_stopping_height_is_refused(base, words):
+    with pytest.raises(InputError) as err:
+        parse_spec({"sweep": {"kind": "stopping_height"}, "base": base})
+    assert all(w in str(err.value) for w in words), str(err.value)

@@ -559,7 +559,9 @@ class SweepHeader(BaseModel):
 
     model_config = _STRICT
     name: str = Field("sweep", min_length=1, description="label of the sweep (catalog, default --out)")
-    kind: Literal["annular", "intruder"] = Field(description="run schema of the cases")
+    kind: Literal["annular", "intruder", "split_bottom", "incline", "stopping_height"] = Field(
+        description="what each case runs: annular, intruder, split_bottom (the split-bottom cell), incline (a flowing "
+        "layer) or stopping_height (H_stop(theta) of the incline; its [base] is an incline run, height unused)")
     ladder: str | None = Field(None, description="axis walked in order with warm starts")
     figures: bool = Field(False, description="write the per-case PNG figures")
 
@@ -571,6 +573,9 @@ def sweep_runs(run: "IntruderRun", parameter: str, values) -> list["IntruderRun"
 
 
 RUN_KINDS = {"annular": AnnularRun, "intruder": IntruderRun, "split_bottom": SplitBottomRun, "incline": InclineRun}
+# A sweep kind -> the run kind (schema) of its cases: the incline's stopping-height study
+# sweeps incline runs.
+SWEEP_KINDS = {**{k: k for k in RUN_KINDS}, "stopping_height": "incline"}
 _INTRUDER_KEYS = {"speed", "force", "intruder_fluidity", "sense"}
 _MESH_PRESETS = {"annular": MESH_PRESETS, "intruder": INTRUDER_MESH_PRESETS, "split_bottom": SPLIT_BOTTOM_MESH_PRESETS}
 

@@ -443,7 +443,11 @@ def solve_bvp_check(run: InclineRun, tol: float = 1e-6, nodes: int = 400) -> dic
 
 
 def check_inputs(run: InclineRun) -> None:
-    """The stopping height exists only for the dynamic law above ``theta_s``."""
+    """The stopping height exists only for the dynamic law above ``theta_s`` with ``g = 0``
+    at the base (with zero flux there the uniform mode grows at every ``H``: ``H_stop = 0``)."""
+    if run.base_fluidity != "zero":
+        raise InputError("base_fluidity", run.base_fluidity, "zero for --stopping-height (with zero flux at the base the "
+                         "uniform mode grows at every H: H_stop = 0)")
     if run.fluidity_law != "dynamic":
         raise InputError("fluidity_law", run.fluidity_law, "dynamic for --stopping-height (the steady law's local source "
                          "flows at every H above theta_s: it has no stopping height)")

@@ -10,7 +10,8 @@ ladder after a worker died, or a client killed before it could record the case).
 Warm starts (kept in memory, per kind): 1D annular, the previous wall stress ratio as the
 root-search start; intruder creep (force control, wall turning), :func:`walk_force` /
 :func:`walk_wall_speed` from the previous state; intruder drag, :func:`walk_speed`. Any
-other change between neighbours, a failed case, or a reused one means a cold start.
+other change between neighbours, a failed case, or a reused one means a cold start. The
+split-bottom cell, the incline and its stopping height always start cold.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ import traceback
 from pathlib import Path
 
 from .. import api
-from ..config import RUN_KINDS
+from ..config import RUN_KINDS, SWEEP_KINDS
 from ..errors import ConvergenceError, is_storage_fault
 from ..results import atomic_write_text
 from .catalog import case_dir, now
@@ -101,7 +102,22 @@ def _rest(run, mode) -> dict:
     return {k: v for k, v in run.model_dump().items() if k not in WALKABLE[mode]}
 
 
-STEPPERS = {"annular": _Annular, "intruder": _Intruder}
+class _Cold:
+    """Runs solved from their own start every time (no warm state is carried): the
+    split-bottom cell, the incline and its stopping height. ``solve`` names the API function."""
+
+    def __init__(self, solve: str):
+        self.name = solve
+
+    def solve(self, run, log):
+        return getattr(api, self.name)(run, log=log), "cold"
+
+    def reset(self):
+        pass
+
+
+STEPPERS = {"annular": _Annular, "intruder": _Intruder, "split_bottom": lambda: _Cold("run_split_bottom"),
+            "incline": lambda: _Cold("run_incline"), "stopping_height": lambda: _Cold("run_stopping_height")}
 
 
 def scalars(data: dict) -> dict:
@@ -174,7 +190,7 @@ def run_ladder(payload: dict, out: str, report=None, log_dir: str | None = None)
             t0 = time.perf_counter()
             rec = {"case_hash": h, "started_at": started, "worker": f"{host}:{pid}", "host": host}
             try:
-                run = RUN_KINDS[kind].model_validate(case["config"])
+                run = RUN_KINDS[SWEEP_KINDS[kind]].model_validate(case["config"])
                 res, start = stepper.solve(run, lambda m, h=h: log(f"{h} {m}"))
                 seconds = time.perf_counter() - t0
                 res.data.setdefault("timings", {})["case"] = seconds

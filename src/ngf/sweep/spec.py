@@ -4,7 +4,7 @@
 
     [sweep]
     name = "creep-quick"
-    kind = "intruder"        # "annular" or "intruder": the run schema of every case
+    kind = "intruder"        # annular, intruder, split_bottom, incline or stopping_height
     ladder = "force"         # axis walked in order, each case warm-started from the previous
     figures = false          # per-case PNGs (off: sweeps keep result.json, profile.csv, fields)
 
@@ -43,7 +43,7 @@ import numpy as np
 from pydantic import BaseModel
 
 from .. import __version__
-from ..config import SweepHeader, read_toml, run_from_dict, validate
+from ..config import SWEEP_KINDS, SweepHeader, read_toml, run_from_dict, validate
 from ..errors import InputError
 
 
@@ -167,9 +167,14 @@ def build_run(kind: str, base: dict, params: dict) -> BaseModel:
         node[leaf] = value
     if isinstance(data.get("mesh"), str):  # mesh = "coarse": a preset by name
         data["mesh_preset"] = data.pop("mesh")
-    data["kind"] = kind
+    data["kind"] = SWEEP_KINDS[kind]
     try:
-        return run_from_dict(data)  # the same schema, presets and defaults as a run file
+        run = run_from_dict(data)  # the same schema, presets and defaults as a run file
+        if kind == "stopping_height":
+            from ..incline import check_inputs
+
+            check_inputs(run)  # the law, the angle and the base that have a stopping height
+        return run
     except InputError as exc:
         where = ", ".join(f"{k}={_fmt(v)}" for k, v in params.items())
         raise InputError(exc.field + (f" (case {where})" if where else ""), exc.value, exc.allowed) from None
