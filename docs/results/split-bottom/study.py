@@ -8,7 +8,8 @@ Run from the repository (one process, one core):
     OMP_NUM_THREADS=1 PYTHONPATH=src python docs/results/split-bottom/study.py [--only NAME ...]
 
 Writes runs/<case>/result.json and profile.csv (raw output, no fields.vtu), cases.json
-(the key numbers of every case, failures included) and table.md.
+(the key numbers of every case, failures included) and table.md. ``--table`` rewrites
+table.md from cases.json without solving.
 """
 
 from __future__ import annotations
@@ -19,10 +20,9 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 from ngf import api
 from ngf.errors import ConvergenceError
+from ngf.studies.split_bottom import CENTRE_EXPONENT, width_exponent
 
 HERE = Path(__file__).parent
 R, RS = 50.0, 40.0
@@ -37,6 +37,9 @@ CASES.update({
     "H0.3-inner": {"H_over_Rs": 0.3, "turning": "inner"},
     "H0.3-split0.5": {"H_over_Rs": 0.3, "cell": {"split_width": 0.5}},
     "H0.3-fine": {"H_over_Rs": 0.3, "mesh": "fine"},
+    "H0.3-W3e-3": {"H_over_Rs": 0.3, "wall_speed": 3e-3},
+    "H0.3-W3e-2": {"H_over_Rs": 0.3, "wall_speed": 3e-2},
+    "H0.3-W1e-1": {"H_over_Rs": 0.3, "wall_speed": 1e-1},
 })
 
 
@@ -69,14 +72,14 @@ def table(cases: dict) -> str:
         if c is None or not c["converged"]:
             lines.append(f"| {h:g} | {h * RS:g} | not converged | | {h ** 2.5:.4f} | | | | | |")
             continue
-        shift, law = (RS - c["R_c"]) / RS, h ** 2.5
+        shift, law = (RS - c["R_c"]) / RS, h ** CENTRE_EXPONENT
         lines.append(f"| {h:g} | {c['H_over_d']:g} | {c['R_c']:.3f} | {shift:.4f} | {law:.4f} | {shift / law:.2f} | "
                      f"{c['W']:.3f} | {c['fit_rms']:.4f} | {c['newton_iterations']} | {c['seconds']:.0f} |")
         hs.append(c["H_over_d"])
         ws.append(c["W"])
     out = "\n".join(lines)
-    if len(hs) >= 2:
-        slope = np.polyfit(np.log(hs), np.log(ws), 1)[0]
+    slope = width_exponent([{"converged": True, "H_over_d": H, "W_over_d": W} for H, W in zip(hs, ws)])
+    if slope is not None:
         out += f"\n\nW ~ H^n, least squares over the converged heights: n = {slope:.3f} (experiments: 2/3 = 0.667)\n"
     checks = ["| case | mesh size / split size | P_min | g_min | wall speed | split width | turning | R_c/d | W/d | "
               "dR_c/d | dW/d |", "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -98,10 +101,11 @@ def table(cases: dict) -> str:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser()
     p.add_argument("--only", nargs="*", default=None)
+    p.add_argument("--table", action="store_true", help="only rewrite table.md from cases.json")
     args = p.parse_args(argv)
     path = HERE / "cases.json"
     cases = json.loads(path.read_text()) if path.exists() else {}
-    for name, spec in CASES.items():
+    for name, spec in ({} if args.table else CASES).items():
         if args.only and name not in args.only:
             continue
         cases[name] = run_case(name, spec)
