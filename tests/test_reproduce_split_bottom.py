@@ -10,6 +10,7 @@ flowing branch equals the closed form to 5e-7 relative.
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -96,3 +97,23 @@ def test_only_split_bottom_needs_a_finished_run_of_the_same_mode(tmp_path, capsy
     with pytest.raises(InputError) as err:
         reproduce.add_split_bottom(tmp_path, log=lambda m: None, mode="full")
     assert err.value.field == "--only" and "quick" in str(err.value)
+
+
+RESULTS = Path(__file__).parents[1] / "docs" / "results"
+
+
+@pytest.mark.parametrize("mode", ["quick", "full"])
+def test_the_committed_reports_render_the_section_from_their_own_raw_output(mode):
+    """docs/results/{quick,full}: the section was added by ``ngf reproduce --only split-bottom``;
+    its figures and every case's result.json are committed, and the report is its summary rendered."""
+    where = RESULTS / mode
+    summary = json.loads((where / "summary.json").read_text())
+    s = summary["split_bottom"]
+    assert reproduce._report(summary) == (where / "report.md").read_text()
+    for name in FIGURES:
+        assert f"({name}.png)" in (where / "report.md").read_text() and (where / f"{name}.png").exists()
+    for row in s["heights"]:
+        assert (where / "split-bottom" / f"H{row['H_over_Rs']:g}" / "result.json").exists()
+    ok = [r for r in s["heights"] if r["converged"]]
+    assert all(a["R_c_over_d"] > b["R_c_over_d"] and a["W_over_d"] < b["W_over_d"] for a, b in zip(ok, ok[1:]))
+    assert all(abs(t["relative_difference"]) < 1e-5 for t in s["stopping_heights"])

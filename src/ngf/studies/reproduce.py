@@ -366,6 +366,7 @@ def add_split_bottom(out: str | Path, log=print, mode: str | None = None) -> dic
                          "for --only split-bottom") from None
     if mode is not None and mode != summary.get("mode"):
         raise InputError("--only", "split-bottom", f"the mode of the run in {out} ({summary.get('mode')}), not --{mode}")
-    summary["split_bottom"] = split_bottom_section(out, summary.get("mode") == "full", log)
+    section = split_bottom_section(out, summary.get("mode") == "full", log)
+    summary["split_bottom"] = {**section, "added_by": "ngf reproduce --only split-bottom"}
     _write(out, summary)
     return summary

@@ -203,7 +203,9 @@ def split_bottom_report(section: dict | None) -> list[str]:
         title, "",
         f"Cell R = {c['R_over_d']:g} d, R_s = {c['R_s_over_d']:g} d, {c['mesh']} mesh, A = {c['A']}, wall speed "
         f"Omega R = {c['wall_speed']} sqrt(g d), the outer ring and wall turning; lengths in d. The section took "
-        f"{section['seconds']:.0f} s ({section['solve_seconds']:.0f} s in the solves).", "",
+        f"{section['seconds']:.0f} s ({section['solve_seconds']:.0f} s in the solves)"
+        + (f"; it was added to this run afterwards by `{section['added_by']}` (not in the run time above)."
+           if section.get("added_by") else "."), "",
         "![surface profiles](split_bottom_surface.png) ![laws](split_bottom_laws.png)", "",
         "| H/R_s | H/d | R_c/d | (R_s - R_c)/R_s | experiments (H/R_s)^(5/2) | ratio | W/d | erf fit rms | Newton |",
         "|---|---|---|---|---|---|---|---|---|",
