@@ -147,3 +147,14 @@ def test_mesh_check_coarse_against_default():
     coarse, default = solve(6.0, mesh="coarse"), solve(6.0)
     assert abs(coarse["shear_zone_center_over_d"] - default["shear_zone_center_over_d"]) < 0.2
     assert abs(coarse["shear_zone_width_over_d"] - default["shear_zone_width_over_d"]) < 0.2
+
+
+def test_a_slow_wall_is_reached_by_continuation_in_the_wall_speed():
+    """Wall speed 1e-3: the solve starts at 1e-2 and walks log10(wall speed) down (at 1e-3
+    from the start the Newton stalled on R = 50, H = 12). Measured on this cell (H = 6,
+    coarse mesh, 31 Newton steps against 19 at 1e-2): R_c moves by +0.021 d and W by -0.065 d
+    (-2.2 %) from 1e-2 to 1e-3."""
+    fast, slow = solve(6.0, "coarse"), solve(6.0, "coarse", wall_speed=1e-3)
+    assert slow["wall_speed"] == 1e-3 and slow["newton_iterations"] > fast["newton_iterations"]
+    assert abs(slow["shear_zone_center_over_d"] - fast["shear_zone_center_over_d"]) < 0.1
+    assert 0.9 < slow["shear_zone_width_over_d"] / fast["shear_zone_width_over_d"] < 0.995  # narrower when slower

@@ -38,6 +38,8 @@ CASES.update({
     "H0.3-split0.5": {"H_over_Rs": 0.3, "cell": {"split_width": 0.5}},
     "H0.3-fine": {"H_over_Rs": 0.3, "mesh": "fine"},
     "H0.3-W3e-3": {"H_over_Rs": 0.3, "wall_speed": 3e-3},
+    "H0.3-W3e-4": {"H_over_Rs": 0.3, "wall_speed": 3e-4},
+    "H0.3-W1e-4": {"H_over_Rs": 0.3, "wall_speed": 1e-4},
     "H0.3-W3e-2": {"H_over_Rs": 0.3, "wall_speed": 3e-2},
     "H0.3-W1e-1": {"H_over_Rs": 0.3, "wall_speed": 1e-1},
 })

@@ -44,6 +44,7 @@ fitted with ``1/2 + 1/2 erf((r - R_c)/W)`` (``1/2 - ...`` with the disc turning)
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from functools import partial
@@ -64,6 +65,10 @@ START_STRESS_RATIO = 0.45  # mu_0 of the start's fluidity gamma_dot/mu_0
 # H = 12, default mesh): at A = 0.48 from the start Newton stalled at every floor of the
 # ladder; at A = 1 it converged in 15 steps and one A step to 0.48 took 7 more.
 CONTINUATION_AMPLITUDE = 1.0
+# Slower walls start at this wall speed and walk log10(wall speed) down. Measured (R = 50,
+# R_s = 40, H = 12, default mesh): 1e-3 from the start stalled at the floor 1e-3 of the
+# ladder; walked from 1e-2 in half decades it took 5 Newton steps a half decade down to 3e-4.
+CONTINUATION_WALL_SPEED = 1e-2
 
 
 def _spaces(mesh):
@@ -204,25 +209,40 @@ class SplitBottomSolution(CellSolution):
 def solve_split_bottom(run: SplitBottomRun, log=print) -> SplitBottomSolution:
     """Steady flow of the split-bottom cell; raises ConvergenceError on failure.
 
-    Below ``A = CONTINUATION_AMPLITUDE`` the solve starts there (Stokes start, Newton with
-    the floor ladder of :func:`~ngf.fem.annular.solve_steady`) and continues in ``A`` down to
-    the run's (:func:`~ngf.fem.continuation.follow_path`, one step first, halved on failure).
+    The solve starts at ``A = max(A, CONTINUATION_AMPLITUDE)`` and the wall speed
+    ``max(Omega R, CONTINUATION_WALL_SPEED)`` (Stokes start, Newton with the floor ladder of
+    :func:`~ngf.fem.annular.solve_steady`), continues in ``A`` down to the run's (one step
+    first, halved on failure), then in ``log10(Omega R)`` down to the run's (half a decade a
+    step, halved on failure; the unknowns are scaled by ``Omega R``, so the converged scaled
+    state is the predictor), both by :func:`~ngf.fem.continuation.follow_path`.
     """
     t0 = time.perf_counter()
     mesh = split_bottom_mesh(run.cell, run.mesh)
     t_mesh = time.perf_counter() - t0
     disc, target = discretization(), run.material.A
     start = max(target, CONTINUATION_AMPLITUDE)
+    fast = run.model_copy(update={"wall_speed": max(run.wall_speed, CONTINUATION_WALL_SPEED)})
     with_amplitude = lambda A: run.material.model_copy(update={"A": A})  # noqa: E731
-    start_run = run if start == target else run.model_copy(update={"material": with_amplitude(start)})
+    start_run = fast if start == target else fast.model_copy(update={"material": with_amplitude(start)})
     state, _, record = solve_steady(start_run, mesh, disc, log)
     if start != target:
-        newton_at = steady_newton(run, mesh, disc, state, log)
+        newton_at = steady_newton(fast, mesh, disc, state, log)
         record.merge(follow_path(
             lambda A: newton_at(run.regularization, with_amplitude(A), label=f"newton[A={A:.3g}]"),
             state, start, target, first_step=start - target, min_step=0.01, log=log))
+    if fast.wall_speed != run.wall_speed:
+        record.merge(follow_path(partial(_newton_at_wall_speed, run, mesh, disc, state, log), state,
+                                 math.log10(fast.wall_speed), math.log10(run.wall_speed), first_step=0.5,
+                                 min_step=0.05, log=log))
     law = disc.law(run.material, run.regularization, run.wall_speed)
     timings = {"mesh": t_mesh, "total": time.perf_counter() - t0, **record.timings}
     log(f"split-bottom: converged in {record.iterations} Newton steps, {state.space.ndof} DOFs, {mesh.ne} elements, "
         f"H/d = {run.cell.height:g}, R_s/d = {run.cell.split_radius:g}, {timings['total']:.1f} s")
     return SplitBottomSolution(run, mesh, state, law, record, GRAVITY_NUMBER, timings)
+
+
+def _newton_at_wall_speed(run, mesh, disc, state, log, log_speed: float):
+    """Newton from ``state`` with the wall speed ``10**log_speed`` (the run's other settings)."""
+    speed = 10.0 ** log_speed
+    at = run.model_copy(update={"wall_speed": run.wall_speed if math.isclose(speed, run.wall_speed) else speed})
+    return steady_newton(at, mesh, disc, state, log)(at.regularization, label=f"newton[wall speed={at.wall_speed:.3g}]")
