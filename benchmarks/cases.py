@@ -27,11 +27,12 @@ WALL_SPEED = 1e-5  # Omega R_i sqrt(rho_s/P_a) of `annular`, `creep`, `creep-war
 DRAG_SPEED = 1e-7  # V sqrt(rho_s/P_a) of `drag`
 L_OVER_D = 24.0
 REUSE_PATTERN = True  # SolverSettings.reuse_pattern of every case (run.py --no-reuse-pattern)
+SOLVER_OVERRIDES: dict = {}  # further [solver] settings of every case (run.py --solver-set KEY=VALUE)
 
 
 def solver(linear_solver: str) -> dict:
     """The ``[solver]`` section of every case's run."""
-    return {"linear_solver": linear_solver, "reuse_pattern": REUSE_PATTERN}
+    return {"linear_solver": linear_solver, "reuse_pattern": REUSE_PATTERN, **SOLVER_OVERRIDES}
 
 
 def _log(quiet: bool):
@@ -69,7 +70,9 @@ def _totals() -> dict:
 
     return {"factorizations_all": TOTALS["factorizations"], "assemblies_all": TOTALS["assemblies"],
             "factorization_s_all": TOTALS["factorization"], "assembly_s_all": TOTALS["assembly"],
-            "solve_s_all": TOTALS["solve"], "pattern_reuses_all": TOTALS["pattern_reuses"]}
+            "solve_s_all": TOTALS["solve"], "pattern_reuses_all": TOTALS["pattern_reuses"],
+            "krylov_directions_all": TOTALS.get("krylov_directions", 0),
+            "krylov_iterations_all": TOTALS.get("krylov_iterations", 0), "krylov_s_all": TOTALS.get("krylov", 0.0)}
 
 
 def _record(rec, wall_s: float, mesh_s: float, floor_s: float, dofs: int, elements: int) -> dict:
@@ -82,7 +85,8 @@ def _record(rec, wall_s: float, mesh_s: float, floor_s: float, dofs: int, elemen
         "dofs": dofs, "elements": elements,
         **t, "factorizations_converged": rec.factorizations, "newton_iterations_converged": rec.iterations,
         "factorizations": t["factorizations_all"], "linear_solves": t["factorizations_all"],
-        "newton_iterations": t["factorizations_all"],
+        # a Newton step is one factorization, or one GMRES direction on an earlier one (solver.krylov)
+        "newton_iterations": t["factorizations_all"] + t["krylov_directions_all"],
         "assembly_s": t["assembly_s_all"], "factorization_s": t["factorization_s_all"], "solve_s": t["solve_s_all"],
         "mesh_s": mesh_s, "wall_s": wall_s,
         "one_factorization_s": floor_s, "ratio_to_factorization": solve_s / floor_s,

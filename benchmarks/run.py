@@ -3,6 +3,7 @@
     PYTHONPATH=src python benchmarks/run.py [CASE ...] [--mesh coarse|default|fine]
                                             [--linear-solver auto|pardiso|umfpack|sparsecholesky]
                                             [--threads N] [--predictor] [--no-reuse-pattern] [--quiet]
+                                            [--solver-set KEY=VALUE ...]
                                             [--json-out FILE]
 
 Cases (``benchmarks/cases.py``): ``annular`` (2D, wall speed 1e-5), ``drag`` (L/d = 24,
@@ -41,7 +42,9 @@ import cases  # noqa: E402
 
 FIELDS = [  # (key, label, format) of the human-readable report
     ("mesh", "mesh", "{}"), ("dofs", "DOFs", "{:d}"), ("elements", "elements", "{:d}"),
-    ("newton_iterations", "Newton iterations", "{:d}"), ("linear_solves", "linear solves", "{:d}"),
+    ("newton_iterations", "Newton iterations", "{:d}"), ("factorizations", "factorizations", "{:d}"),
+    ("krylov_directions_all", "GMRES directions (no new factorization)", "{:d}"),
+    ("krylov_iterations_all", "GMRES iterations", "{:d}"), ("krylov_s_all", "GMRES s", "{:.2f}"),
     ("assembly_s", "assembly s", "{:.2f}"), ("factorization_s", "factorization s", "{:.2f}"),
     ("solve_s", "solve s", "{:.2f}"), ("mesh_s", "meshing s", "{:.2f}"), ("wall_s", "wall s", "{:.2f}"),
     ("peak_mb", "peak memory MB", "{:.0f}"), ("one_factorization_s", "one factorization s", "{:.2f}"),
@@ -63,6 +66,8 @@ def parser() -> argparse.ArgumentParser:
                    help="creep cases: secant predictor between force steps (IntruderProblem.force_predictor)")
     p.add_argument("--no-reuse-pattern", action="store_true",
                    help="a new factorization every Newton step (SolverSettings.reuse_pattern = false)")
+    p.add_argument("--solver-set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a [solver] setting of every case (VALUE as JSON), e.g. krylov=true; repeatable")
     p.add_argument("--json-out", default=None, help="append every case's JSON line to this file")
     p.add_argument("--worker", default=None, help=argparse.SUPPRESS)  # run one case in this process
     return p
@@ -100,6 +105,15 @@ def report(rec: dict) -> str:
     return "\n".join(lines)
 
 
+def solver_overrides(pairs: list[str]) -> dict:
+    """``["krylov=true", ...]`` as ``{"krylov": True, ...}`` (values parsed as JSON)."""
+    out = {}
+    for pair in pairs:
+        key, _, value = pair.partition("=")
+        out[key.strip()] = json.loads(value)
+    return out
+
+
 def worker(args) -> int:
     """Run one case here; print its report and JSON line(s) (creep-warm: two)."""
     if args.threads:
@@ -110,11 +124,12 @@ def worker(args) -> int:
     t0 = time.perf_counter()
     extra = {"predictor": True} if args.predictor else {}
     cases.REUSE_PATTERN = not args.no_reuse_pattern
+    cases.SOLVER_OVERRIDES.update(solver_overrides(args.solver_set))
     records = cases.CASES[args.worker](mesh=args.mesh, linear_solver=args.linear_solver, quiet=args.quiet, **extra)
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
     env = {**cases.environment(), "threads": args.threads, "process_s": time.perf_counter() - t0,
            "date": datetime.now(timezone.utc).isoformat(timespec="seconds"), "linear_solver": args.linear_solver,
-           "reuse_pattern": cases.REUSE_PATTERN}
+           "reuse_pattern": cases.REUSE_PATTERN, "solver_overrides": dict(cases.SOLVER_OVERRIDES)}
     load1 = os.getloadavg()[0]
     for rec in records:
         rec.update(peak_mb=peak_mb, load_average=[load0, load1], **env)
@@ -137,7 +152,8 @@ def main(argv=None) -> int:
         cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", name, "--mesh", args.mesh,
                "--linear-solver", args.linear_solver] + (["--threads", str(args.threads)] if args.threads else []) \
             + (["--quiet"] if args.quiet else []) + (["--predictor"] if args.predictor else []) \
-            + (["--no-reuse-pattern"] if args.no_reuse_pattern else [])
+            + (["--no-reuse-pattern"] if args.no_reuse_pattern else []) \
+            + [f"--solver-set={kv}" for kv in args.solver_set]
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True, env=env)
         for line in proc.stdout:
             sys.stdout.write(line)

@@ -45,3 +45,29 @@ def test_a_failed_step_is_halved_and_a_stall_raises():
     assert path(1.0, 0.8, fails_above=0.5, once=True) == [0.0, 0.8, 0.4, 1.0]  # 0.8 failed: 0.4, then 0.6 to go
     with pytest.raises(ConvergenceError, match="stalled at 0.5"):
         path(1.0, 0.5, fails_above=0.5, min_step=0.1)
+
+
+def test_only_the_steps_before_the_target_run_in_the_intermediate_context():
+    """``intermediate`` (e.g. a looser Newton tolerance) wraps every solve but the one at
+    ``stop``, also after a failed step, so the state returned is solved as without it."""
+    import contextlib
+
+    relaxed, seen = [False], []
+
+    @contextlib.contextmanager
+    def loose():
+        relaxed[0] = True
+        try:
+            yield
+        finally:
+            relaxed[0] = False
+
+    def solve_at(s):
+        seen.append((round(s, 6), relaxed[0]))
+        if 0.7 < s < 1.0 and not any(t > 0.7 for t, _ in seen[:-1]):
+            raise ConvergenceError("too far", [])
+        return NewtonRecord()
+
+    follow_path(solve_at, _State(), 0.0, 1.0, first_step=0.4, min_step=1e-3, log=lambda m: None,
+                intermediate=loose)
+    assert seen == [(0.0, True), (0.4, True), (0.8, True), (0.6, True), (0.9, True), (1.0, False)]

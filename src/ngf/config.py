@@ -143,6 +143,15 @@ class SolverSettings(BaseModel):
     reuse_pattern: bool = Field(
         True, description="re-use the symbolic factorization of the last Jacobian with the same sparsity pattern"
     )
+    path_tolerance: float | None = Field(
+        None, gt=0, lt=1e-2, description="scaled residual tolerance of the intermediate steps of a force walk "
+        "(states that only start the next step); none: the tolerance. The last step is always at the tolerance"
+    )
+    krylov: bool = Field(
+        False, description="Newton directions by GMRES preconditioned with the last factorization of the same "
+        "Jacobian pattern, refactorizing only when GMRES does not reach its forcing term (ngf.fem.krylov)"
+    )
+    krylov_iterations: int = Field(8, ge=1, le=100, description="GMRES iterations before refactorizing, 1..100")
     progress: bool = Field(True, description="print one line per Newton iteration")
 
 

@@ -6,7 +6,8 @@ failed Newton solve is never used as a starting point, let alone reported.
 
 from __future__ import annotations
 
-from typing import Callable
+import contextlib
+from typing import Callable, ContextManager
 
 import numpy as np
 
@@ -29,6 +30,7 @@ def follow_path(
     log: Callable[[str], None] = print,
     initial_step: float | None = None,
     predictor: bool = False,
+    intermediate: Callable[[], ContextManager] | None = None,
 ) -> NewtonRecord:
     """Solve at parameters from ``start`` to ``stop`` (inclusive), adaptively.
 
@@ -41,13 +43,27 @@ def follow_path(
     ``predictor``: each step after the first starts from the secant extrapolation of the last
     two converged states, ``x_s + (trial - s)/(s - s_prev) (x_s - x_prev)``, instead of
     ``x_s`` (off by default; measured in ``benchmarks/``).
+
+    ``intermediate``: a context (e.g. a looser Newton tolerance, ``IntruderProblem.relaxed``)
+    in which every solve but the one at ``stop`` runs. The states before ``stop`` are only
+    starting points of the next step, never results; the solve at ``stop`` is always at the
+    run's own tolerance, so the state returned is converged as without it (inexact path
+    following: ``docs/benchmarks.md``, the relaxed path tolerance).
     """
+    relax = intermediate or contextlib.nullcontext
+
+    def solve_at_(s):
+        if s == stop:
+            return solve_at(s)
+        with relax():
+            return solve_at(s)
+
     total = NewtonRecord()
     saved = state.vec.CreateVector()
     previous, s_prev = (state.vec.CreateVector(), None) if predictor else (None, None)
     direction = np.sign(stop - start) or 1.0
     s, step = start, abs(initial_step or first_step)
-    total.merge(solve_at(s))
+    total.merge(solve_at_(s))
     while s != stop:
         trial = stop if abs(stop - s) <= step * (1 + STRETCH) else s + direction * step
         saved.data = state.vec
@@ -56,7 +72,7 @@ def follow_path(
             state.vec.data += factor * saved
             state.vec.data -= factor * previous
         try:
-            total.merge(solve_at(trial))
+            total.merge(solve_at_(trial))
         except ConvergenceError as exc:
             state.vec.data = saved
             step = abs(trial - s) / 2  # half the distance that failed (the last step may be short)

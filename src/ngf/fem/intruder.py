@@ -23,6 +23,7 @@ it :mod:`ngf.fem.intruder_probes`, so that a new path or probe never touches the
 
 from __future__ import annotations
 
+import contextlib
 import time
 from dataclasses import dataclass, field
 
@@ -50,6 +51,7 @@ class IntruderProblem:
     record: NewtonRecord = field(default_factory=NewtonRecord)
     timings: dict = field(default_factory=dict)
     force_predictor: bool = False  # walk_force: secant predictor between force steps (benchmarks/)
+    tolerance_override: float | None = None  # a looser Newton tolerance while ``relaxed`` (intermediate states)
 
     def __post_init__(self):
         from ngsolve import CoefficientFunction, FESpace, GridFunction, H1, NumberSpace, Parameter
@@ -217,9 +219,20 @@ class IntruderProblem:
         return row_scale(self.space, self._scale_cache)
 
     def newton(self, form, settings=None):
-        return Newton(form, self.state, self.space.FreeDofs(), self.row_scale(),
-                      self.element.solver_settings(settings or self.run.solver),
-                      self.admissible, self.log)
+        settings = self.element.solver_settings(settings or self.run.solver)
+        if self.tolerance_override is not None:
+            settings = settings.model_copy(update={"tolerance": max(settings.tolerance, self.tolerance_override)})
+        return Newton(form, self.state, self.space.FreeDofs(), self.row_scale(), settings, self.admissible, self.log)
+
+    @contextlib.contextmanager
+    def relaxed(self, tolerance: float | None):
+        """Newton solves inside run to ``max(tolerance, solver.tolerance)`` (``None``: no
+        change): for states that only start a later solve (``continuation.follow_path``)."""
+        before, self.tolerance_override = self.tolerance_override, tolerance
+        try:
+            yield
+        finally:
+            self.tolerance_override = before
 
     def admissible(self, state) -> bool:
         """Finite, and the pressure the law sees positive at every granular vertex."""

@@ -203,8 +203,11 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
     every state on the path is a steady creep state.
     """
     amplitude = problem.run.material.A
+    # the force-free state only starts the force walk, unless it is the answer (F = 0)
+    relaxed = problem.relaxed(problem.run.solver.path_tolerance if force_over_PaD != 0 else None)
     try:
-        total = free_intruder_solve(problem)
+        with relaxed:
+            total = free_intruder_solve(problem)
     except ConvergenceError as exc:
         if amplitude == REFERENCE_AMPLITUDE:
             raise
@@ -299,17 +302,20 @@ def restore_capped(problem: IntruderProblem) -> None:
 
 
 def _walk(problem: IntruderProblem, set_parameter, start: float, stop: float, step: float, min_step: float,
-          label, initial_step: float | None = None, predictor: bool = False) -> NewtonRecord:
+          label, initial_step: float | None = None, predictor: bool = False,
+          path_tolerance: float | None = None) -> NewtonRecord:
     """Continue the converged state from ``start`` to ``stop`` in one parameter
     (:func:`follow_path`): ``set_parameter(s)`` puts the problem at ``s``, then Newton on the
-    steady system. The work is added to ``problem.record`` (what results report)."""
+    steady system; the steps before ``stop`` to ``path_tolerance`` if given. The work is
+    added to ``problem.record`` (what results report)."""
     from .continuation import follow_path
 
     def at(s):
         set_parameter(s)
         return problem.newton(problem.form()).solve(label=label(s))
 
-    rec = follow_path(at, problem.state, start, stop, step, min_step, problem.log, initial_step, predictor)
+    rec = follow_path(at, problem.state, start, stop, step, min_step, problem.log, initial_step, predictor,
+                      intermediate=lambda: problem.relaxed(path_tolerance))
     problem.record.merge(rec)
     return rec
 
@@ -321,12 +327,14 @@ def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: floa
 
     Starts with a solve at the present target force; steps are at most ``first_step`` in
     ``F/(P_a D)`` (the first one ``initial_step`` if given), halved on failure down to 1/64
-    of ``first_step``.
+    of ``first_step``. The forces before the target are solved to ``solver.path_tolerance``
+    (if set; the target always to ``solver.tolerance``).
     """
     D = problem.run.geometry.diameter
     current = problem.target_force.Get() / D if problem.force_control.Get() else 0.0
     return _walk(problem, problem.set_force, current, force_over_PaD, first_step, first_step / 64,
-                 lambda f: f"F/(P_a D)={f:.4g}", initial_step, problem.force_predictor)
+                 lambda f: f"F/(P_a D)={f:.4g}", initial_step, problem.force_predictor,
+                 problem.run.solver.path_tolerance)
 
 
 

@@ -25,7 +25,7 @@ _DEBUG = bool(__import__("os").environ.get("NGF_DEBUG_NEWTON"))
 # included (a NewtonRecord of a continuation path holds only the steps that converged).
 # Read by benchmarks/; reset it by assigning zeros.
 TOTALS = {"factorizations": 0, "pattern_reuses": 0, "assemblies": 0, "assembly": 0.0, "factorization": 0.0,
-          "solve": 0.0}
+          "solve": 0.0, "krylov_directions": 0, "krylov_iterations": 0, "krylov": 0.0}
 
 
 def linear_solver(name: str) -> str:
@@ -98,6 +98,8 @@ class NewtonRecord:
     residual_history: list[float] = field(default_factory=list)
     step_lengths: list[float] = field(default_factory=list)
     factorizations: int = 0
+    krylov_directions: int = 0  # Newton directions from GMRES on an earlier factorization (no new one)
+    krylov_iterations: int = 0
     linear_solver: str | None = None  # the sparse direct solver used (``auto`` resolved)
     timings: dict[str, float] = field(
         default_factory=lambda: {"assembly": 0.0, "factorization": 0.0, "solve": 0.0}
@@ -109,6 +111,8 @@ class NewtonRecord:
         self.residual_history += other.residual_history
         self.step_lengths += other.step_lengths
         self.factorizations += other.factorizations
+        self.krylov_directions += other.krylov_directions
+        self.krylov_iterations += other.krylov_iterations
         for k, v in other.timings.items():
             self.timings[k] = self.timings.get(k, 0.0) + v
         self.converged = other.converged
@@ -167,6 +171,55 @@ class Newton:
             return np.inf, np.inf
         return float(np.max(np.abs(r))), float(np.sqrt(np.mean(r * r)))
 
+    def _direction(self, dx, rec: NewtonRecord, scale: np.ndarray, rho: float) -> str:
+        """The Newton direction ``dx`` for the assembled Jacobian and residual; returns how it
+        was found, for the log.
+
+        With ``settings.krylov`` and a stored factorization of this matrix (an earlier
+        Jacobian of the same form), GMRES preconditioned with it first (:mod:`ngf.fem.krylov`),
+        forcing term ``eta = min(1e-2, 0.1 rho)`` on the scaled linear residual (``rho`` the
+        max scaled residual: superlinear near the solution, so the last steps still reach the
+        tolerance); if it does not meet ``eta`` in ``krylov_iterations`` iterations, or there
+        is no such factorization, the Jacobian is factorized and solved directly.
+        """
+        s, res = self.settings, self._res
+        last = _Factorization.slot
+        if s.krylov and last is not None and last[0] is self.form.mat and last[2] == rec.linear_solver \
+                and np.array_equal(last[1], self.free):
+            from .krylov import preconditioned_direction
+
+            t0 = time.perf_counter()
+            eta = max(min(1e-2, 0.1 * rho), 1e-10)
+            step, kr = preconditioned_direction(self.form.mat, last[3], res, self.free, scale, eta,
+                                                s.krylov_iterations)
+            seconds = time.perf_counter() - t0
+            rec.krylov_iterations += kr.iterations
+            rec.timings["krylov"] = rec.timings.get("krylov", 0.0) + seconds
+            TOTALS["krylov_iterations"] += kr.iterations
+            TOTALS["krylov"] += seconds
+            if step is not None:
+                rec.krylov_directions += 1
+                TOTALS["krylov_directions"] += 1
+                dx.FV().NumPy()[:] = 0.0
+                dx.FV().NumPy()[self.free] = step
+                return f"gmres {kr.iterations} its to {kr.relative_residual:.1e}, {seconds:.2f} s"
+            note = f"gmres {kr.iterations} its at {kr.relative_residual:.1e} > {eta:.1e}, {seconds:.2f} s; "
+        else:
+            note = ""
+        t0 = time.perf_counter()
+        inv = _Factorization.of(self.form.mat, self.freedofs, self.free, rec.linear_solver,
+                                s.reuse_pattern or s.krylov)
+        t1 = time.perf_counter()
+        dx.data = inv * res
+        t2 = time.perf_counter()
+        rec.factorizations += 1
+        rec.timings["factorization"] += t1 - t0
+        rec.timings["solve"] += t2 - t1
+        TOTALS["factorizations"] += 1
+        TOTALS["factorization"] += t1 - t0
+        TOTALS["solve"] += t2 - t1
+        return note + f"factorization {t1 - t0:.2f} s"
+
     def solve(self, label: str = "newton", max_iterations: int | None = None, require_convergence: bool = True) -> NewtonRecord:
         """Iterate in NGSolve's task manager (parallel assembly); see :meth:`_solve`."""
         from ngsolve import TaskManager
@@ -182,7 +235,7 @@ class Newton:
         """
         s, rec = self.settings, NewtonRecord(linear_solver=linear_solver(self.settings.linear_solver))
         cap = s.max_iterations if max_iterations is None else max_iterations
-        x, res = self.x.vec, self._res
+        x = self.x.vec
         dx = x.CreateVector()
         x_old = x.CreateVector()
         scale = None
@@ -206,17 +259,7 @@ class Newton:
                 return rec
             if it == cap:
                 break
-            t0 = time.perf_counter()
-            inv = _Factorization.of(self.form.mat, self.freedofs, self.free, rec.linear_solver, s.reuse_pattern)
-            t1 = time.perf_counter()
-            dx.data = inv * res
-            t2 = time.perf_counter()
-            rec.factorizations += 1
-            rec.timings["factorization"] += t1 - t0
-            rec.timings["solve"] += t2 - t1
-            TOTALS["factorizations"] += 1
-            TOTALS["factorization"] += t1 - t0
-            TOTALS["solve"] += t2 - t1
+            how = self._direction(dx, rec, scale, rho)
             x_old.data = x
             alpha, rho_new, rejected = 1.0, np.inf, 0
             while alpha >= s.min_step:
@@ -241,10 +284,7 @@ class Newton:
             rec.iterations = it + 1
             rec.residual_history.append(rho_new)
             rec.step_lengths.append(alpha)
-            self.log(
-                f"{label} it {it + 1}: residual {rho_new:.3e} step {alpha:.3g} "
-                f"(factorization {t1 - t0:.2f} s)"
-            )
+            self.log(f"{label} it {it + 1}: residual {rho_new:.3e} step {alpha:.3g} ({how})")
         if not require_convergence:
             return rec
         raise ConvergenceError(
