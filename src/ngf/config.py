@@ -151,7 +151,7 @@ class SolverSettings(BaseModel):
         False, description="Newton directions by GMRES preconditioned with the last factorization of the same "
         "Jacobian pattern, refactorizing only when GMRES does not reach its forcing term (ngf.fem.krylov)"
     )
-    krylov_iterations: int = Field(8, ge=1, le=100, description="GMRES iterations before refactorizing, 1..100")
+    krylov_iterations: int = Field(4, ge=1, le=100, description="GMRES iterations before refactorizing, 1..100")
     progress: bool = Field(True, description="print one line per Newton iteration")
 
 

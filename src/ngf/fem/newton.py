@@ -133,6 +133,27 @@ class NewtonRecord:
         }
 
 
+def forcing_term(merit: float, merit_prev: float | None, eta_prev: float | None, rho: float, tolerance: float,
+                 gamma: float = 0.9, largest: float = 1e-2) -> float:
+    """The relative linear residual an inexact Newton direction must reach (GMRES, ``krylov``).
+
+    Eisenstat & Walker's choice 2 (SIAM J. Sci. Comput. 17 (1996) 16), on the RMS scaled
+    residual ``m_k`` (the line-search merit): ``eta_k = gamma (m_k / m_{k-1})^2``, kept at
+    least ``gamma eta_{k-1}^2`` when that is above 0.1 (no sudden drop), at most ``largest``
+    (``largest`` on a solve's first step); and at least ``0.5 tolerance / rho`` (``rho`` the
+    max scaled residual): a tighter linear solve than the last Newton step needs is wasted.
+    Fast (quadratic) nonlinear convergence asks for small ``eta``, a linear phase (the
+    residual falling slowly, the yielded patches switching) lets it be loose.
+    """
+    if merit_prev is None or eta_prev is None or merit_prev <= 0:
+        eta = largest
+    else:
+        eta = gamma * (merit / merit_prev) ** 2
+        if gamma * eta_prev**2 > 0.1:
+            eta = max(eta, gamma * eta_prev**2)
+    return float(min(largest, max(eta, 0.5 * tolerance / max(rho, 1e-300), 1e-12)))
+
+
 class Newton:
     """Newton–Raphson for ``R(x) = 0`` given by an NGSolve ``BilinearForm`` in trial functions.
 
@@ -171,16 +192,15 @@ class Newton:
             return np.inf, np.inf
         return float(np.max(np.abs(r))), float(np.sqrt(np.mean(r * r)))
 
-    def _direction(self, dx, rec: NewtonRecord, scale: np.ndarray, rho: float) -> str:
+    def _direction(self, dx, rec: NewtonRecord, scale: np.ndarray, eta: float) -> str:
         """The Newton direction ``dx`` for the assembled Jacobian and residual; returns how it
         was found, for the log.
 
         With ``settings.krylov`` and a stored factorization of this matrix (an earlier
-        Jacobian of the same form), GMRES preconditioned with it first (:mod:`ngf.fem.krylov`),
-        forcing term ``eta = min(1e-2, 0.1 rho)`` on the scaled linear residual (``rho`` the
-        max scaled residual: superlinear near the solution, so the last steps still reach the
-        tolerance); if it does not meet ``eta`` in ``krylov_iterations`` iterations, or there
-        is no such factorization, the Jacobian is factorized and solved directly.
+        Jacobian of the same form), GMRES preconditioned with it first (:mod:`ngf.fem.krylov`)
+        to the relative scaled linear residual ``eta`` (:func:`forcing_term`); if it does not
+        meet ``eta`` in ``krylov_iterations`` iterations, or there is no such factorization,
+        the Jacobian is factorized and solved directly.
         """
         s, res = self.settings, self._res
         last = _Factorization.slot
@@ -189,7 +209,6 @@ class Newton:
             from .krylov import preconditioned_direction
 
             t0 = time.perf_counter()
-            eta = max(min(1e-2, 0.1 * rho), 1e-10)
             step, kr = preconditioned_direction(self.form.mat, last[3], res, self.free, scale, eta,
                                                 s.krylov_iterations)
             seconds = time.perf_counter() - t0
@@ -236,6 +255,7 @@ class Newton:
         s, rec = self.settings, NewtonRecord(linear_solver=linear_solver(self.settings.linear_solver))
         cap = s.max_iterations if max_iterations is None else max_iterations
         x = self.x.vec
+        merits, etas = [], []  # the RMS scaled residual and the GMRES forcing term of each step
         dx = x.CreateVector()
         x_old = x.CreateVector()
         scale = None
@@ -259,7 +279,10 @@ class Newton:
                 return rec
             if it == cap:
                 break
-            how = self._direction(dx, rec, scale, rho)
+            eta = forcing_term(merit, merits[-1] if merits else None, etas[-1] if etas else None, rho, s.tolerance)
+            merits.append(merit)
+            etas.append(eta)
+            how = self._direction(dx, rec, scale, eta)
             x_old.data = x
             alpha, rho_new, rejected = 1.0, np.inf, 0
             while alpha >= s.min_step:
