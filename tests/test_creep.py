@@ -235,3 +235,19 @@ def test_amplitude_path_reaches_the_state_of_the_direct_start():
     assert probes.intruder_speed(walked) == pytest.approx(probes.intruder_speed(direct), rel=1e-3)
     g_walked, g_direct = (pb.state.components[2].vec.FV().NumPy() for pb in (walked, direct))
     assert np.max(np.abs(g_walked - g_direct)) < 1e-3 * np.max(np.abs(g_direct))
+
+
+def test_relaxed_path_tolerance_reaches_the_same_creep_state():
+    """``solver.path_tolerance`` (the force-free state and the intermediate force steps solved
+    only to it, the target to ``solver.tolerance``): the same creep state as every step at the
+    full tolerance, in fewer Newton steps (docs/benchmarks.md, issue 15 item 2)."""
+    speeds, records = {}, {}
+    for tol in (None, 1e-4):
+        run = intruder_run(L=8.0, force=2.0, wall_speed=1e-5, mesh_settings=SMALL_MESH,
+                           solver={"path_tolerance": tol}, **SMALL)
+        pb = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
+        cold_creep_solve(pb, 2.0)
+        speeds[tol], records[tol] = probes.intruder_speed(pb), pb.record
+        assert pb.record.converged and pb.record.final_residual < run.solver.tolerance
+    assert speeds[1e-4] == pytest.approx(speeds[None], rel=1e-7)
+    assert records[1e-4].iterations < records[None].iterations

@@ -66,7 +66,7 @@ def test_reused_factorization_gives_the_same_iterates():
 
     histories = []
     for reuse in (False, True):
-        solver, gf = problem(SolverSettings(progress=False, reuse_pattern=reuse))
+        solver, gf = problem(SolverSettings(progress=False, reuse_pattern=reuse, krylov=False))
         before = nw.TOTALS["pattern_reuses"]
         rec = solver.solve()
         assert nw.TOTALS["pattern_reuses"] - before == (rec.factorizations - 1 if reuse else 0)
@@ -90,7 +90,7 @@ def test_pardiso_and_umfpack_give_the_same_iterates():
     assert linear_solver("auto") == ("pardiso" if _pardiso_available() else "umfpack")
     runs = {}
     for name in ("umfpack", "auto"):
-        solver, gf = problem(SolverSettings(progress=False, linear_solver=name))
+        solver, gf = problem(SolverSettings(progress=False, linear_solver=name, krylov=False))
         rec = solver.solve()
         assert rec.convergence(solver.settings)["linear_solver"] == linear_solver(name)
         runs[name] = (rec.residual_history, gf.vec.FV().NumPy().copy())

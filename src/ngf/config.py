@@ -144,12 +144,15 @@ class SolverSettings(BaseModel):
         True, description="re-use the symbolic factorization of the last Jacobian with the same sparsity pattern"
     )
     path_tolerance: float | None = Field(
-        None, gt=0, lt=1e-2, description="scaled residual tolerance of the intermediate steps of a force walk "
-        "(states that only start the next step); none: the tolerance. The last step is always at the tolerance"
+        1e-4, gt=0, lt=1e-2, description="scaled residual tolerance of the force-free start and the intermediate "
+        "steps of a force walk (states that only start the next step; the target is always solved to tolerance); "
+        "none: every step to tolerance. 1e-4: 31 instead of 54 Newton steps in a cold creep solve, the same V_c "
+        "to 4e-11 (docs/benchmarks.md)"
     )
     krylov: bool = Field(
-        False, description="Newton directions by GMRES preconditioned with the last factorization of the same "
-        "Jacobian pattern, refactorizing only when GMRES does not reach its forcing term (ngf.fem.krylov)"
+        True, description="Newton directions by GMRES preconditioned with the last factorization of the same "
+        "Jacobian pattern, refactorizing only when GMRES does not reach its forcing term (ngf.fem.krylov); "
+        "13 instead of 31 factorizations in a cold creep solve, the same V_c to 1.3e-9 (docs/benchmarks.md)"
     )
     krylov_iterations: int = Field(4, ge=1, le=100, description="GMRES iterations before refactorizing, 1..100")
     progress: bool = Field(True, description="print one line per Newton iteration")
