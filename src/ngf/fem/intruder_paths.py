@@ -190,14 +190,16 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
     1. :meth:`IntruderProblem.creep_start` (the 1D annular solution, intruder carried by the flow);
     2. the linear Stokes problem with that fluidity frozen (a velocity in equilibrium
        with it; the interpolated one is not), intruder force-free;
-    3. Newton at ``F = 0`` (the intruder moves with the sheared material); if that fails
+    3. Newton at ``F = 0`` (the intruder moves with the sheared material; to
+       ``solver.path_tolerance`` unless ``F = 0`` is the target); if that fails
        at a nonlocal amplitude other than the paper's, steps 1-3 at ``A = 1.8`` and then
        ``A`` walked to the run's (:func:`amplitude_path`; at ``A = 0.9`` the direct
        start stalls, the walk converges);
     4. the force raised to ``force_over_PaD`` in ``F/(P_a D)`` steps of at most
        ``first_step``, halved on failure, each from the last converged state; the first
        step is ``FIRST_FORCE_STEP`` (on the paper geometry steps of 0.5, 0.25 and 0.125
-       from ``F = 0`` each stalled after 6-9 Newton iterations, 1/16 converged in 6).
+       from ``F = 0`` each stalled after 6-9 Newton iterations, 1/16 converged in 6); the
+       steps before the target to ``solver.path_tolerance`` (:func:`walk_force`).
 
     With the wall turning, the fluidity is positive everywhere (no floor region), and
     every state on the path is a steady creep state.
