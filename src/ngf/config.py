@@ -150,9 +150,10 @@ class SolverSettings(BaseModel):
         "to 4e-11 (docs/benchmarks.md)"
     )
     krylov: bool = Field(
-        True, description="Newton directions by GMRES preconditioned with the last factorization of the same "
+        False, description="Newton directions by GMRES preconditioned with the last factorization of the same "
         "Jacobian pattern, refactorizing only when GMRES does not reach its forcing term (ngf.fem.krylov); "
-        "13 instead of 31 factorizations in a cold creep solve, the same V_c to 1.3e-9 (docs/benchmarks.md)"
+        "13 instead of 31 factorizations in a cold creep solve, the same V_c to 1.3e-9, no wall-time gain "
+        "measured (docs/benchmarks.md): opt-in"
     )
     krylov_iterations: int = Field(4, ge=1, le=100, description="GMRES iterations before refactorizing, 1..100")
     progress: bool = Field(True, description="print one line per Newton iteration")
