@@ -45,3 +45,14 @@ def test_newton_with_krylov_reaches_the_same_state_with_fewer_factorizations():
     assert krylov.krylov_directions > 0 and krylov.factorizations < direct.factorizations
     assert krylov.factorizations + krylov.krylov_directions == krylov.iterations
     np.testing.assert_allclose(states[1], states[0], rtol=0, atol=1e-10)
+
+
+def test_forcing_term_is_loose_in_a_linear_phase_and_tight_near_the_end():
+    from ngf.fem.newton import forcing_term
+
+    assert forcing_term(1.0, None, None, 1.0, 1e-9) == 1e-2  # a solve's first step: the largest
+    assert forcing_term(0.8, 1.0, 1e-2, 1e-3, 1e-9) == 1e-2  # slow (linear) decrease: loose
+    fast = forcing_term(1e-6, 1e-3, 1e-2, 1e-6, 1e-15)  # quadratic phase: 0.9 (1e-3)^2
+    assert fast == pytest.approx(0.9e-6, rel=1e-12)
+    # never tighter than the tolerance needs: 0.5 tol / rho = 5e-4 here, not 0.9e-8
+    assert forcing_term(1e-7, 1e-3, 1e-2, 1e-6, 1e-9) == pytest.approx(5e-4, rel=1e-12)
