@@ -190,21 +190,26 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
     1. :meth:`IntruderProblem.creep_start` (the 1D annular solution, intruder carried by the flow);
     2. the linear Stokes problem with that fluidity frozen (a velocity in equilibrium
        with it; the interpolated one is not), intruder force-free;
-    3. Newton at ``F = 0`` (the intruder moves with the sheared material); if that fails
+    3. Newton at ``F = 0`` (the intruder moves with the sheared material; to
+       ``solver.path_tolerance`` unless ``F = 0`` is the target); if that fails
        at a nonlocal amplitude other than the paper's, steps 1-3 at ``A = 1.8`` and then
        ``A`` walked to the run's (:func:`amplitude_path`; at ``A = 0.9`` the direct
        start stalls, the walk converges);
     4. the force raised to ``force_over_PaD`` in ``F/(P_a D)`` steps of at most
        ``first_step``, halved on failure, each from the last converged state; the first
        step is ``FIRST_FORCE_STEP`` (on the paper geometry steps of 0.5, 0.25 and 0.125
-       from ``F = 0`` each stalled after 6-9 Newton iterations, 1/16 converged in 6).
+       from ``F = 0`` each stalled after 6-9 Newton iterations, 1/16 converged in 6); the
+       steps before the target to ``solver.path_tolerance`` (:func:`walk_force`).
 
     With the wall turning, the fluidity is positive everywhere (no floor region), and
     every state on the path is a steady creep state.
     """
     amplitude = problem.run.material.A
+    # the force-free state only starts the force walk, unless it is the answer (F = 0)
+    relaxed = problem.relaxed(problem.run.solver.path_tolerance if force_over_PaD != 0 else None)
     try:
-        total = free_intruder_solve(problem)
+        with relaxed:
+            total = free_intruder_solve(problem)
     except ConvergenceError as exc:
         if amplitude == REFERENCE_AMPLITUDE:
             raise
@@ -299,17 +304,20 @@ def restore_capped(problem: IntruderProblem) -> None:
 
 
 def _walk(problem: IntruderProblem, set_parameter, start: float, stop: float, step: float, min_step: float,
-          label, initial_step: float | None = None, predictor: bool = False) -> NewtonRecord:
+          label, initial_step: float | None = None, predictor: bool = False,
+          path_tolerance: float | None = None) -> NewtonRecord:
     """Continue the converged state from ``start`` to ``stop`` in one parameter
     (:func:`follow_path`): ``set_parameter(s)`` puts the problem at ``s``, then Newton on the
-    steady system. The work is added to ``problem.record`` (what results report)."""
+    steady system; the steps before ``stop`` to ``path_tolerance`` if given. The work is
+    added to ``problem.record`` (what results report)."""
     from .continuation import follow_path
 
     def at(s):
         set_parameter(s)
         return problem.newton(problem.form()).solve(label=label(s))
 
-    rec = follow_path(at, problem.state, start, stop, step, min_step, problem.log, initial_step, predictor)
+    rec = follow_path(at, problem.state, start, stop, step, min_step, problem.log, initial_step, predictor,
+                      intermediate=lambda: problem.relaxed(path_tolerance))
     problem.record.merge(rec)
     return rec
 
@@ -321,12 +329,14 @@ def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: floa
 
     Starts with a solve at the present target force; steps are at most ``first_step`` in
     ``F/(P_a D)`` (the first one ``initial_step`` if given), halved on failure down to 1/64
-    of ``first_step``.
+    of ``first_step``. The forces before the target are solved to ``solver.path_tolerance``
+    (if set; the target always to ``solver.tolerance``).
     """
     D = problem.run.geometry.diameter
     current = problem.target_force.Get() / D if problem.force_control.Get() else 0.0
     return _walk(problem, problem.set_force, current, force_over_PaD, first_step, first_step / 64,
-                 lambda f: f"F/(P_a D)={f:.4g}", initial_step, problem.force_predictor)
+                 lambda f: f"F/(P_a D)={f:.4g}", initial_step, problem.force_predictor,
+                 problem.run.solver.path_tolerance)
 
 
 
