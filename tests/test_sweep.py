@@ -111,11 +111,55 @@ def test_case_hash_is_of_the_normalized_configuration():
     ({"sweep": {"kind": "annular"}, "axes": {"wall_speed": {"start": 1, "stop": 2}}}, ["axes.wall_speed"]),
     ({"sweep": {"kind": "annular"}, "base": {"mesh": "huge"}}, ["mesh", "huge"]),
     ({"sweep": {"kind": "cube"}}, ["sweep.kind"]),
+    ({"sweep": {"kind": "intruder"}, "base": {"wall_speed": 1e-5}, "axes": {"force_ratio": [0.75]}},
+     ["sweep.critical_force", "force_ratio"]),
+    ({"sweep": {"kind": "intruder", "critical_force": 2.4}, "base": {"wall_speed": 1e-5, "force": 1.0},
+      "axes": {"force_ratio": [0.75]}}, ["force_ratio", "not both"]),
+    ({"sweep": {"kind": "intruder", "critical_force": 2.4}, "base": {"wall_speed": 1e-5},
+      "axes": {"force_ratio": [-0.5]}}, ["force_ratio", "-0.5", "[0, 20]"]),
+    ({"sweep": {"kind": "annular", "critical_force": 2.4}, "axes": {"force_ratio": [0.5]}}, ["force_ratio", "annular"]),
+    ({"sweep": {"kind": "intruder", "critical_force": -1.0}, "base": {"wall_speed": 1e-5, "force": 1.0}},
+     ["sweep.critical_force"]),
 ])
 def test_spec_errors_name_the_field(data, words):
     with pytest.raises(InputError) as err:
         parse_spec(data)
     assert all(w in str(err.value) for w in words), str(err.value)
+
+
+def test_force_ratio_is_relative_to_the_sweep_critical_force():
+    """``force_ratio`` sets ``force = ratio * critical_force``; 0 is the force-free intruder; a
+    force with the wall at rest (force control at rest) is a case, with the drag floors."""
+    spec = parse_spec({"sweep": {"kind": "intruder", "critical_force": 2.5}, "base": {"wall_speed": 1e-5},
+                       "zip": [{"force_ratio": [0.0, 0.75, 1.1], "wall_speed": [1e-5, 1e-5, 0.0]}]})
+    assert [c.run.force for c in spec.cases] == [0.0, 0.75 * 2.5, 1.1 * 2.5]
+    assert [c.params["force_ratio"] for c in spec.cases] == [0.0, 0.75, 1.1]
+    at_rest = spec.cases[2].run
+    assert at_rest.wall_speed == 0 and at_rest.regularization.fluidity_floor == 1e-4  # the drag floors
+
+
+def test_envelope_spec_holds_every_class():
+    """examples/envelope.toml: one parameter at a time from the paper's creep case, each value
+    of issue 15's lists once (the drag speeds are examples/envelope-drag.toml)."""
+    cases = load_spec(ROOT / "examples" / "envelope.toml").cases
+    paper = {"geometry.distance": 24.0, "geometry.diameter": 2.0, "material.A": 1.8, "material.mu_s": 0.3819,
+             "force_ratio": 0.75, "wall_speed": 1e-5}
+    varied = {}
+    for c in cases:
+        changed = [k for k in paper if c.params[k] != paper[k]]
+        changed = ["force_ratio"] if changed == ["force_ratio", "wall_speed"] else changed  # at rest: both
+        assert len(changed) <= 1, c.label()
+        for k in changed:
+            varied.setdefault(k, set()).add(c.params[k])
+    assert varied["geometry.distance"] == {4.0, 12.0, 34.0, 40.0, 50.0, 60.0, 80.0}
+    assert varied["geometry.diameter"] == {1.0, 4.0, 8.0}
+    assert varied["material.A"] == {0.48, 0.9, 1.2, 2.5}
+    assert varied["material.mu_s"] == {0.2, 0.5}
+    assert varied["wall_speed"] == {1e-7, 1e-6, 1e-4, 1e-3, 1e-2}
+    assert varied["force_ratio"] == {0.0, 0.5, 0.95, 1.1}
+    assert {c.run.force for c in cases if c.run.wall_speed == 0} == {0.5 * 2.429774135380553, 1.1 * 2.429774135380553}
+    drag = load_spec(ROOT / "examples" / "envelope-drag.toml")
+    assert len(drag.ladders) == 1 and [c.run.speed for c in drag.cases] == [10.0**-k for k in range(1, 9)]
 
 
 def test_examples_parse():
@@ -358,6 +402,30 @@ def test_creep_ladder_warm_starts(tmp_path):
     assert [x["force_over_PaD"] for x in s] == pytest.approx([1.5, 2.0], rel=1e-10)
     assert s[1]["intruder_speed"] < s[0]["intruder_speed"] < 0  # faster creep under the larger force
     assert (tmp_path / "out" / table[1]["result_dir"] / "fields.vtu").exists()
+
+
+def test_force_at_rest_below_the_critical_force_is_a_done_case(tmp_path):
+    """Force control with the wall at rest in a sweep (it was refused there): below the
+    sweep's ``critical_force`` the case is done at once, the intruder at rest, nothing solved."""
+    spec = write_spec(tmp_path, """
+        [sweep]
+        name = "rest"
+        kind = "intruder"
+        critical_force = 2.3656
+        [base]
+        wall_speed = 0.0
+        geometry = { inner_radius = 10.0, outer_radius = 30.0, distance = 8.0, diameter = 2.0 }
+        mesh = { intruder_size = 0.3, wall_size = 0.5, outer_size = 3.0, grading = 0.3, curve_order = 3 }
+        [axes]
+        force_ratio = [0.0, 0.5]
+    """)
+    summary = run_sweep(spec, tmp_path / "out", serial=True, progress=False)
+    assert summary["counts"]["done"] == 2
+    for r in rows(tmp_path / "out"):
+        result = json.loads((tmp_path / "out" / r["result_dir"] / "result.json").read_text())
+        assert result["state"] == "at_rest" and result["intruder_speed"] == 0.0 and result["dofs"] == 0
+        assert result["critical_force_over_PaD"] == 2.3656 and result["critical_force_source"] == "given"
+        assert json.loads(r["scalars"])["force_ratio"] == pytest.approx(json.loads(r["params"])["force_ratio"])
 
 
 def test_cli_bad_input_exits_2(tmp_path, capsys):

@@ -404,7 +404,8 @@ class IntruderRun(_ElementChoice):
 
     model_config = _STRICT
     speed: float | None = Field(None, gt=0, le=1, description="V sqrt(rho_s/P_a), in (0, 1]")
-    force: float | None = Field(None, gt=0, le=50, description="F/(P_a D), in (0, 50]")
+    force: float | None = Field(None, ge=0, le=50, description="F/(P_a D), in [0, 50] (0: the force-free intruder, "
+                                "carried by the flow when the wall turns, at rest when it does not)")
     wall_speed: float = Field(0.0, ge=0, le=1, description="Omega R_i sqrt(rho_s/P_a), in [0, 1]")
     intruder_fluidity: Literal["filled", "neumann", "material"] = Field(
         "filled", description="the disc: filled (rigid, fluidity solved inside; ngf's default), neumann (a hole, "
@@ -562,6 +563,10 @@ class SweepHeader(BaseModel):
     kind: Literal["annular", "intruder"] = Field(description="run schema of the cases")
     ladder: str | None = Field(None, description="axis walked in order with warm starts")
     figures: bool = Field(False, description="write the per-case PNG figures")
+    critical_force: float | None = Field(
+        None, gt=0, le=50, description="F_c/(P_a D) of the [base] configuration, in (0, 50]: a case's force_ratio "
+        "(F/F_c) is its force over this F_c, and force control with the wall at rest compares against it (give it "
+        "only when those cases share the base's F_c; without it they compute their own, a drag chain each)")
 
 
 def sweep_runs(run: "IntruderRun", parameter: str, values) -> list["IntruderRun"]:

@@ -197,7 +197,11 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
     4. the force raised to ``force_over_PaD`` in ``F/(P_a D)`` steps of at most
        ``first_step``, halved on failure, each from the last converged state; the first
        step is ``FIRST_FORCE_STEP`` (on the paper geometry steps of 0.5, 0.25 and 0.125
-       from ``F = 0`` each stalled after 6-9 Newton iterations, 1/16 converged in 6).
+       from ``F = 0`` each stalled after 6-9 Newton iterations, 1/16 converged in 6);
+    5. if that force path stalls with the intruder already moving along the load, the rest
+       of the way by :func:`walk_force_by_speed` from the last converged state (speed
+       control in ``log V``, then force control at the target): where ``log V`` is steep in
+       ``F`` (near ``F_c``, or far from the wall) the force steps stall, the speed steps need not.
 
     With the wall turning, the fluidity is positive everywhere (no floor region), and
     every state on the path is a steady creep state.
@@ -212,7 +216,14 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
                     f"{REFERENCE_AMPLITUDE:g}")
         total = amplitude_path(problem, amplitude)
     problem.record.merge(total)
-    total.merge(walk_force(problem, force_over_PaD, first_step, FIRST_FORCE_STEP))  # adds itself to the record
+    try:
+        total.merge(walk_force(problem, force_over_PaD, first_step, FIRST_FORCE_STEP))  # adds itself to the record
+    except ConvergenceError as exc:
+        along = problem.state.components[SPEED].vec[0]  # the last converged state (follow_path restored it)
+        if along <= 0:
+            raise
+        problem.log(f"force path stalled ({exc}); walking the speed to F/(P_a D) = {force_over_PaD:.6g} instead")
+        total.merge(walk_force_by_speed(problem, force_over_PaD))
     return total
 
 

@@ -45,7 +45,7 @@ def pin_threads(n: int = 1) -> None:
 class _Annular:
     """Annular runs: 1D warm-starts from the previous Result; 2D starts from the 1D solution."""
 
-    def __init__(self):
+    def __init__(self, payload: dict):
         self.previous = None
 
     def solve(self, run, log):
@@ -59,14 +59,20 @@ class _Annular:
 
 
 class _Intruder:
-    """Intruder runs: the converged problem is kept and walked to the next case."""
+    """Intruder runs: the converged problem is kept and walked to the next case. Force with
+    the wall at rest is :func:`ngf.api.drag_at_force` (at rest below ``F_c``, the sweep's
+    ``critical_force`` if given; a drag chain above it), always a cold start."""
 
-    def __init__(self):
+    def __init__(self, payload: dict):
         self.pb = None
+        self.critical_force = payload.get("critical_force")
 
     def solve(self, run, log):
         from ..fem.intruder_paths import walk_force, walk_speed, walk_wall_speed
 
+        if run.wall_speed == 0 and run.force is not None:
+            self.pb = None
+            return api.drag_at_force(run, log=log, critical_force_over_PaD=self.critical_force), "cold"
         pb, start = self.pb, "warm"
         mode = _mode(run)
         if pb is None or mode is None or _mode(pb.run) != mode or _rest(pb.run, mode) != _rest(run, mode):
@@ -160,7 +166,7 @@ def run_ladder(payload: dict, out: str, report=None, log_dir: str | None = None)
 
         for case in payload["cases"]:
             h, kind = case["hash"], case["kind"]
-            stepper = steppers.setdefault(kind, STEPPERS[kind]())
+            stepper = steppers.setdefault(kind, STEPPERS[kind](payload))
             done = case_dir(out, h) / "done.json"
             if done.exists():  # finished before (a retry, or the client died before recording it)
                 rec = json.loads(done.read_text())

@@ -132,7 +132,8 @@ class _lock:
 
 
 def _payload(ld, cases, spec) -> dict:
-    return {**ld.payload(cases), "figures": spec.header.figures, "sweep": spec.header.name}
+    return {**ld.payload(cases), "figures": spec.header.figures, "sweep": spec.header.name,
+            "critical_force": spec.header.critical_force}
 
 
 def _serial(todo, spec, out, cat, apply, task) -> None:

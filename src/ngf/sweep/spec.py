@@ -22,6 +22,12 @@
     "geometry.inner_radius" = [40.0, 60.0]
     "geometry.outer_radius" = [120.0, 180.0]
 
+An intruder sweep may give forces relative to the critical force: ``force_ratio`` (``F/F_c``,
+in ``[base]`` or on an axis) with ``critical_force`` (``F_c/(P_a D)`` of the base
+configuration) in ``[sweep]`` sets ``force = force_ratio * critical_force``. Cases with a
+force and the wall at rest (``wall_speed = 0``) are force control at rest
+(:func:`ngf.api.drag_at_force`), decided against ``critical_force`` when it is given.
+
 Keys are dotted paths into the run schema. Every case is the base with its axis values
 set, validated by the same pydantic model as a single run (:func:`ngf.config.validate`), and
 keyed by :func:`case_hash` of its full normalized configuration and the ngf version. Cases
@@ -136,7 +142,7 @@ def parse_spec(data: dict) -> SweepSpec:
         for item in combo:
             for key, value in (item if isinstance(item[0], tuple) else (item,)):
                 params[key] = value
-        run = build_run(header.kind, base, params)
+        run = build_run(header.kind, base, params, header.critical_force)
         h = case_hash(header.kind, run)
         if h in seen:
             raise InputError("axes", params, "distinct cases (two combinations give the same configuration)")
@@ -154,8 +160,11 @@ def parse_spec(data: dict) -> SweepSpec:
     return SweepSpec(header, list(ladders.values()))
 
 
-def build_run(kind: str, base: dict, params: dict) -> BaseModel:
-    """The base with ``params`` (dotted paths) set, validated by the run schema of ``kind``."""
+def build_run(kind: str, base: dict, params: dict, critical_force: float | None = None) -> BaseModel:
+    """The base with ``params`` (dotted paths) set, validated by the run schema of ``kind``.
+
+    ``force_ratio`` (``F/F_c``, in the base or an axis) sets ``force`` to ``force_ratio *
+    critical_force`` (the ``[sweep]`` table's ``F_c`` of the base configuration)."""
     data = copy.deepcopy(base)
     for key, value in params.items():
         node = data
@@ -165,6 +174,8 @@ def build_run(kind: str, base: dict, params: dict) -> BaseModel:
             if not isinstance(node, dict):
                 raise InputError(key, value, f"a path into the {kind} schema ({p} is not a table)")
         node[leaf] = value
+    if "force_ratio" in data:
+        data["force"] = _relative_force(kind, data, critical_force)
     if isinstance(data.get("mesh"), str):  # mesh = "coarse": a preset by name
         data["mesh_preset"] = data.pop("mesh")
     data["kind"] = kind
@@ -173,6 +184,21 @@ def build_run(kind: str, base: dict, params: dict) -> BaseModel:
     except InputError as exc:
         where = ", ".join(f"{k}={_fmt(v)}" for k, v in params.items())
         raise InputError(exc.field + (f" (case {where})" if where else ""), exc.value, exc.allowed) from None
+
+
+def _relative_force(kind: str, data: dict, critical_force: float | None) -> float:
+    """``force_ratio * critical_force``, the ratio taken out of ``data`` (it is not a run field)."""
+    ratio = data.pop("force_ratio")
+    if kind != "intruder":
+        raise InputError("force_ratio", ratio, f"no force_ratio in a {kind} sweep (F/F_c belongs to intruder cases)")
+    if critical_force is None:
+        raise InputError("sweep.critical_force", None, "F_c/(P_a D) of the base configuration, given with force_ratio "
+                         "(the force of a case is force_ratio * critical_force)")
+    if "force" in data:
+        raise InputError("force_ratio", ratio, "force or force_ratio, not both")
+    if isinstance(ratio, bool) or not isinstance(ratio, (int, float)) or not 0 <= ratio <= 20:
+        raise InputError("force_ratio", ratio, "F/F_c, a number in [0, 20]")
+    return ratio * critical_force
 
 
 def _values(key: str, spec) -> list:
