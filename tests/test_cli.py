@@ -124,6 +124,14 @@ BAD_RUNS = [
     (["transient", "intruder", "--speed", "1e-3", "--A", "0"], ["material.A", "(0, 100)"]),
     (["transient", "intruder", "--force", "2", "--wall-speed", "0"], ["intruder.wall_speed", "creep protocol"]),
     (["creep-curve", "--wall-speeds", "0", "1e-5", "--force", "2"], ["wall_speed", "creep curve"]),
+    # the envelope's resolution limit (ngf.limits): the background fluidity at the intruder
+    # (1D solution) below 100 g_min; refused before meshing, the allowed distance named
+    (["intruder", "--L", "80", "--force", "1.8", "--wall-speed", "1e-5"],
+     ["geometry.distance", "80", "<= 4", "fluidity floor", "3.5e-10"]),
+    (["intruder", "--A", "0.48", "--force", "1.8", "--wall-speed", "1e-5"],
+     ["geometry.distance", "A = 0.48", "7.6e-08", "fluidity_floor below 7.6e-10"]),
+    (["intruder", "--force-ratio", "0.75", "--L", "60", "--wall-speed", "1e-5"], ["geometry.distance", "60"]),  # before F_c
+    (["creep-curve", "--forces", "1.0", "2.0", "--wall-speed", "1e-5", "--L", "50"], ["geometry.distance", "50"]),
     (["transient", "intruder", "--speed", "1e-3", "--outer-radius", "50"], ["geometry.outer_radius", "50"]),
     (["transient", "annular", "--mu-s", "1"], ["material.mu_s", "(0, 1)"]),
     (["run", "no-such-file.toml"], ["config file", "no-such-file.toml"]),

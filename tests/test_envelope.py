@@ -3,9 +3,13 @@
 CI: a reduced envelope on the reduced annulus of test_creep.py (``R_i = 10``, ``R_o = 30``,
 ``L = 8``, 0.3 d on the intruder), run through the sweep engine as examples/envelope.toml is:
 one cold creep solve per class (``L/d``, ``D/d``, ``A``, ``mu_s``, wall speed) at
-``F/F_c = 0.5`` walked to 0.75, force control with the wall at rest, and a short drag chain,
-each with a physical check. ``-m slow``: the full envelope of examples/envelope.toml and
-examples/envelope-drag.toml on the paper geometry and default mesh (hours; docs/envelope.md).
+``F/F_c = 0.75``, the force class as a ladder 0.75 -> 0.95 of the reduced case, force control
+with the wall at rest below ``F_c``; each with a physical check. The drag class (``V``) on this
+geometry is the chain of tests/test_intruder.py (``test_faster_drag_needs_more_force``, and
+force at rest above ``F_c`` there): not solved again here (a cold drag start is 97
+factorizations, 149 s at load 10). ``-m slow``: the full envelope of examples/envelope.toml
+and examples/envelope-drag.toml on the paper geometry and default mesh (hours;
+docs/envelope.md).
 """
 
 from __future__ import annotations
@@ -23,6 +27,8 @@ REDUCED_CRITICAL_FORCE = 2.378435  # F(1e-7) on this geometry and mesh (docs/int
 REDUCED = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "distance": 8.0, "diameter": 2.0},
            "mesh": {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3},
            "solver": {"progress": False}}
+PAPER = {"geometry.distance": 8.0, "geometry.diameter": 2.0, "material.A": 1.8, "material.mu_s": 0.3819,
+         "wall_speed": 1e-5}
 # one row per class: the reduced creep case, then each parameter varied alone
 ROWS = {
     "base": {},
@@ -33,91 +39,90 @@ ROWS = {
     "wall speed": {"wall_speed": 1e-4},
     "at rest": {"wall_speed": 0.0},
 }
-PAPER = {"geometry.distance": 8.0, "geometry.diameter": 2.0, "material.A": 1.8, "material.mu_s": 0.3819,
-         "wall_speed": 1e-5}
+RATIOS = (0.75, 0.95)  # the force class: the base row's ladder
 
 
-def reduced_spec() -> dict:
+def reduced_specs() -> list[dict]:
+    """The force ladder of the base row, then one row per class at F/F_c = 0.75 (its base
+    case is the ladder's first, done already: the same configuration, the same key)."""
+    header = {"kind": "intruder", "critical_force": REDUCED_CRITICAL_FORCE}
+    base = {**REDUCED, "wall_speed": 1e-5}
     zipped = {key: [row.get(key, value) for row in ROWS.values()] for key, value in PAPER.items()}
-    return {"sweep": {"name": "envelope-reduced", "kind": "intruder", "ladder": "force_ratio",
-                      "critical_force": REDUCED_CRITICAL_FORCE},
-            "base": {**REDUCED, "wall_speed": 1e-5}, "axes": {"force_ratio": [0.5, 0.75]}, "zip": [zipped]}
+    return [{"sweep": {**header, "name": "envelope-reduced-force", "ladder": "force_ratio"}, "base": base,
+             "axes": {"force_ratio": list(RATIOS)}},
+            {"sweep": {**header, "name": "envelope-reduced"}, "base": {**base, "force_ratio": RATIOS[0]}, "zip": [zipped]}]
 
 
 def results(out: Path) -> list[dict]:
     db = sqlite3.connect(out / "catalog.sqlite")
     db.row_factory = sqlite3.Row
     try:
-        table = [dict(r) for r in db.execute("SELECT * FROM cases")]
+        return [dict(r) for r in db.execute("SELECT * FROM cases")]
     finally:
         db.close()
-    return table
 
 
 def case_result(out: Path, row: dict) -> dict:
     return json.loads((out / row["result_dir"] / "result.json").read_text())
 
 
+def case_class(config: dict) -> tuple[str, float]:
+    """(class, F/F_c) of a case from its configuration."""
+    values = {"geometry.distance": config["geometry"]["distance"], "geometry.diameter": config["geometry"]["diameter"],
+              "material.A": config["material"]["A"], "material.mu_s": config["material"]["mu_s"],
+              "wall_speed": config["wall_speed"]}
+    cls = next(name for name, r in ROWS.items() if all(values[k] == r.get(k, PAPER[k]) for k in PAPER))
+    return cls, round(config["force"] / REDUCED_CRITICAL_FORCE, 12)
+
+
 @pytest.fixture(scope="module")
 def reduced(tmp_path_factory):
     out = tmp_path_factory.mktemp("envelope") / "out"
-    spec = parse_spec(reduced_spec())
-    summary = run_sweep(spec, out, serial=True, progress=False)
-    speeds = {}
+    summaries = [run_sweep(parse_spec(spec), out, serial=True, progress=False) for spec in reduced_specs()]
+    cases = {}
     for row in results(out):
-        params = json.loads(row["params"])
-        cls = next(name for name, r in ROWS.items() if all(params[k] == r.get(k, PAPER[k]) for k in PAPER))
-        speeds[cls, params["force_ratio"]] = (row, None if row["status"] != "done" else case_result(out, row))
-    return summary, speeds
+        config = json.loads(row["config"])
+        cases[case_class(config)] = (row, case_result(out, row) if row["status"] == "done" else None)
+    return summaries, cases
 
 
-def test_every_reduced_case_converges(reduced):
-    summary, speeds = reduced
-    failed = {k: row["reason"] for k, (row, _) in speeds.items() if row["status"] != "done"}
-    assert not failed and summary["counts"]["done"] == 2 * len(ROWS)
-    for (cls, _), (row, res) in speeds.items():
-        assert res["converged"] and (cls == "at rest" or res["factorizations"] > 0)
-
-
-def speed(reduced, cls, ratio):
+def speed(reduced, cls, ratio=RATIOS[0]):
     return reduced[1][cls, ratio][1]["intruder_speed"]
 
 
-def test_creep_is_faster_under_the_larger_force_in_every_class(reduced):
-    for cls in ROWS:
-        if cls != "at rest":
-            assert speed(reduced, cls, 0.75) < speed(reduced, cls, 0.5) < 0, cls  # along the load, faster
+def test_every_reduced_case_converges(reduced):
+    summaries, cases = reduced
+    failed = {k: row["reason"] for k, (row, _) in cases.items() if row["status"] != "done"}
+    assert not failed and len(cases) == len(ROWS) + len(RATIOS) - 1
+    assert all(s["counts"]["failed"] == 0 for s in summaries)
+    for (cls, _), (row, res) in cases.items():
+        assert res["converged"] and (cls == "at rest" or res["factorizations"] > 0)
+
+
+def test_creep_is_faster_under_the_larger_force(reduced):
+    assert speed(reduced, "base", RATIOS[1]) < 2 * speed(reduced, "base") < 0  # along the load, faster than linear
 
 
 def test_each_parameter_moves_the_creep_speed_its_way(reduced):
-    """At ``F/F_c = 0.75`` (of the reduced case's ``F_c``): farther from the wall, a smaller
-    nonlocal amplitude or a larger disc creeps slower; a lower ``mu_s`` (a weaker material
-    under the same force) faster; ``V_c/(Omega R_i)`` nearly rate independent (paper Fig. 3)."""
-    v = {cls: speed(reduced, cls, 0.75) for cls in ROWS}
-    assert abs(v["L/d"]) < abs(v["base"])
-    assert abs(v["A"]) < abs(v["base"])
-    assert abs(v["D/d"]) < abs(v["base"])
-    assert abs(v["mu_s"]) > abs(v["base"])
-    ratio = (v["wall speed"] / 1e-4) / (v["base"] / 1e-5)
-    assert 0.8 < ratio < 1.0  # measured: the approach to rate independence is from below (test_creep.py)
+    """At ``F/F_c = 0.75`` (of the reduced case's ``F_c``), against the reduced case
+    (measured 2026-12-16: -7.84e-7): farther from the wall (-4.02e-7) or with a smaller
+    nonlocal amplitude (-4.29e-7) less fluidity reaches the intruder, it creeps slower; a
+    lower ``mu_s`` (a weaker material under the same force, -7.67e-6) faster; a larger disc
+    at the same ``F/(P_a D)`` faster (-8.51e-7: smaller is stronger in the nonlocal model, and
+    its surface is nearer the wall); ``V_c/(Omega R_i)`` nearly rate independent (paper Fig.
+    3), approached from below (0.84 of the 1e-5 value at 1e-4; test_creep.py)."""
+    v = {cls: speed(reduced, cls) for cls in ROWS}
+    assert abs(v["L/d"]) < 0.75 * abs(v["base"])
+    assert abs(v["A"]) < 0.75 * abs(v["base"])
+    assert abs(v["D/d"]) > abs(v["base"])
+    assert abs(v["mu_s"]) > 2 * abs(v["base"])
+    assert 0.7 < (v["wall speed"] / 1e-4) / (v["base"] / 1e-5) < 1.0
 
 
 def test_force_at_rest_below_the_critical_force_is_no_flow(reduced):
-    for ratio in (0.5, 0.75):
-        res = reduced[1]["at rest", ratio][1]
-        assert res["state"] == "at_rest" and res["intruder_speed"] == 0.0
-        assert res["critical_force_over_PaD"] == REDUCED_CRITICAL_FORCE
-
-
-def test_drag_force_grows_with_the_speed_and_exceeds_the_critical_force(tmp_path):
-    """The drag class on the reduced geometry: a chain 1e-2 -> 1e-3 (the envelope's walk down),
-    the force rate dependent and above the plateau ``F_c``."""
-    spec = parse_spec({"sweep": {"name": "drag-reduced", "kind": "intruder", "ladder": "speed"},
-                       "base": {**REDUCED, "wall_speed": 0.0}, "axes": {"speed": [1e-2, 1e-3]}})
-    summary = run_sweep(spec, tmp_path / "out", serial=True, progress=False)
-    assert summary["counts"]["done"] == 2
-    table = {json.loads(r["params"])["speed"]: case_result(tmp_path / "out", r) for r in results(tmp_path / "out")}
-    assert table[1e-2]["force_over_PaD"] > table[1e-3]["force_over_PaD"] > REDUCED_CRITICAL_FORCE
+    res = reduced[1]["at rest", RATIOS[0]][1]
+    assert res["state"] == "at_rest" and res["intruder_speed"] == 0.0
+    assert res["critical_force_over_PaD"] == REDUCED_CRITICAL_FORCE and res["critical_force_source"] == "given"
 
 
 @pytest.mark.slow

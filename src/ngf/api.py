@@ -428,8 +428,10 @@ def _intruder_problem(run, log):
     from .errors import InputError
     from .fem.intruder import IntruderProblem
     from .fem.intruder_paths import cold_creep_solve, cold_drag_solve, walk_speed
+    from .limits import check_resolvable
 
     if run.wall_speed > 0 and run.force is not None:
+        check_resolvable(run)  # before meshing
         pb = IntruderProblem(run, speed_scale=run.wall_speed, log=log)
         cold_creep_solve(pb, run.force)
         return pb

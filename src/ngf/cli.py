@@ -115,6 +115,9 @@ def _solve_run(args, run, solve=None) -> int:
     elif isinstance(run, config.InclineRun):
         default, kind_solve, headline = "out/incline", api.run_incline, _incline_headline
     else:
+        from .limits import check_resolvable
+
+        check_resolvable(run)  # before meshing (and before F_c's drag chain)
         default, kind_solve, headline = "out/intruder", api.run_intruder, _intruder_headline
     return _solve_and_write(args, solve or kind_solve, run, _output_dir(args, default), headline)
 
@@ -157,8 +160,11 @@ def _check_relative_load(args, ratios, wall_speeds) -> None:
     creep runs themselves (at a placeholder force) must be valid."""
     for r in ratios:
         config.validate(config.RelativeLoad, {"force_ratio": r, "critical_force": getattr(args, "critical_force", None)})
+    from .limits import check_resolvable
+
     for w in wall_speeds:
-        api.intruder_run(args.L, None, 1.0, w, args.mesh, **_intruder_sections(args))
+        run = api.intruder_run(args.L, None, 1.0, w, args.mesh, **_intruder_sections(args))
+        check_resolvable(run)  # before F_c's drag chain
 
 
 def _critical_force(args, sections: dict) -> float:
@@ -197,13 +203,17 @@ def _cmd_creep_curve(args) -> int:
     if args.wall_speeds:  # every point of a ladder is validated like a single run
         force = args.force if args.force is not None else (args.force_ratio or 0.75) * fc
         run = api.intruder_run(args.L, None, force, min(args.wall_speeds), args.mesh, **sections)
-        config.sweep_runs(run, "wall_speed", args.wall_speeds)
+        ladder = config.sweep_runs(run, "wall_speed", args.wall_speeds)
         kw = {"wall_speeds": args.wall_speeds}
     else:
         forces = args.forces or [r * fc for r in args.force_ratios]
         run = api.intruder_run(args.L, None, min(forces), args.wall_speed, args.mesh, **sections)
-        config.sweep_runs(run, "force", forces)
+        ladder = config.sweep_runs(run, "force", forces)
         kw = {"forces": forces}
+    from .limits import check_resolvable
+
+    for point in ladder:
+        check_resolvable(point)  # before meshing
     out = _output_dir(args, "out/creep-curve")
     log = _progress_log(args)
     print(json.dumps(creep_study(run, out, critical_force=fc, log=log, restart=args.restart, **kw), indent=1))
@@ -492,7 +502,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "or creep (--force, wall turning)")
     ctl = i.add_mutually_exclusive_group(required=True)
     ctl.add_argument("--speed", type=float, help="V sqrt(rho_s/P_a), > 0, against the wall's direction")
-    ctl.add_argument("--force", type=float, help="F/(P_a D), > 0, against the wall's direction")
+    ctl.add_argument("--force", type=float, help="F/(P_a D), >= 0, against the wall's direction")
     ctl.add_argument("--force-ratio", type=float, help="F/F_c, > 0 (F_c computed once for the geometry and mesh, cached)")
     _intruder_common(i)
     _no_cache_arg(i)

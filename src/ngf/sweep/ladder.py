@@ -25,7 +25,7 @@ from pathlib import Path
 
 from .. import api
 from ..config import RUN_KINDS
-from ..errors import ConvergenceError, is_storage_fault
+from ..errors import ConvergenceError, InputError, is_storage_fault
 from ..results import atomic_write_text
 from .catalog import case_dir, now
 
@@ -191,6 +191,11 @@ def run_ladder(payload: dict, out: str, report=None, log_dir: str | None = None)
                 rec = {**finished_record(h, res, path, out, started, seconds, start), "case": describe(payload, case)}
                 atomic_write_text(done, json.dumps(rec, indent=1))  # last: the case is finished
                 log(f"case {h}: done ({start} start) in {seconds:.2f} s")
+            except InputError as exc:  # refused before meshing (ngf.limits): the case names its limit
+                stepper.reset()
+                reason = f"refused: {exc}"
+                rec.update(status="failed", reason=reason, seconds=time.perf_counter() - t0, finished_at=now())
+                log(f"case {h}: {reason}")
             except ConvergenceError as exc:
                 stepper.reset()
                 tail = ", ".join(f"{r:.3e}" for r in exc.residual_history[-3:])
