@@ -235,3 +235,30 @@ def test_amplitude_path_reaches_the_state_of_the_direct_start():
     assert probes.intruder_speed(walked) == pytest.approx(probes.intruder_speed(direct), rel=1e-3)
     g_walked, g_direct = (pb.state.components[2].vec.FV().NumPy() for pb in (walked, direct))
     assert np.max(np.abs(g_walked - g_direct)) < 1e-3 * np.max(np.abs(g_direct))
+
+
+def test_a_stalled_force_path_continues_by_the_speed(creep, monkeypatch):
+    """cold_creep_solve: when the force steps stall (here made to stall above F = 1.5) with
+    the intruder moving along the load, the rest of the way is walked in the speed
+    (walk_force_by_speed) from the last converged state: it ends at the target force in the
+    state the force steps reach (the creep fixture's F = 2)."""
+    import ngf.fem.intruder_paths as paths
+    from ngf.errors import ConvergenceError
+
+    _, v = creep
+    real = paths.walk_force
+    calls = []
+
+    def stalls_above(problem, force, *args, **kw):
+        calls.append(force)
+        real(problem, min(force, 1.5), *args, **kw)
+        if force > 1.5:
+            raise ConvergenceError("continuation stalled at 1.5 (test)", [1e-5])
+
+    monkeypatch.setattr(paths, "walk_force", stalls_above)
+    run = intruder_run(L=8.0, force=2.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, **SMALL)
+    pb = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
+    cold_creep_solve(pb, 2.0)
+    assert calls == [2.0]  # the speed walk did not fall back to force steps
+    assert pb.force_control.Get() == 1.0 and probes.forces(pb)["multiplier"] == pytest.approx(2.0, rel=1e-10)
+    assert probes.intruder_speed(pb) == pytest.approx(v[2.0], rel=1e-4)
