@@ -70,7 +70,7 @@ BAD_RUNS = [
     (["intruder", "--speed", "5"], ["speed"]),
     (["intruder", "--speed", "1e-3", "--wall-speed", "1e-5"], ["wall_speed", "speed control"]),
     (["intruder", "--force", "-2"], ["force", "-2"]),  # the wall at rest (drag against F_c)
-    (["intruder", "--force", "0", "--wall-speed", "0"], ["force", "(0, 50]"]),
+    (["intruder", "--force", "-0.5", "--wall-speed", "0"], ["force", "-0.5", "[0, 50]"]),  # 0 is valid: the force-free intruder
     (["intruder", "--force", "nan", "--wall-speed", "0"], ["force", "nan"]),
     (["intruder", "--force", "60", "--wall-speed", "0"], ["force", "60"]),
     (["intruder", "--force", "2", "--wall-speed", "0", "--mu-s", "1.5"], ["material.mu_s", "1.5"]),  # before F_c
