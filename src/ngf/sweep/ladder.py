@@ -26,7 +26,7 @@ from pathlib import Path
 
 from .. import api
 from ..config import RUN_KINDS, SWEEP_KINDS
-from ..errors import ConvergenceError, is_storage_fault
+from ..errors import ConvergenceError, InputError, is_storage_fault
 from ..results import atomic_write_text
 from .catalog import case_dir, now
 
@@ -46,7 +46,7 @@ def pin_threads(n: int = 1) -> None:
 class _Annular:
     """Annular runs: 1D warm-starts from the previous Result; 2D starts from the 1D solution."""
 
-    def __init__(self):
+    def __init__(self, payload: dict):
         self.previous = None
 
     def solve(self, run, log):
@@ -60,14 +60,20 @@ class _Annular:
 
 
 class _Intruder:
-    """Intruder runs: the converged problem is kept and walked to the next case."""
+    """Intruder runs: the converged problem is kept and walked to the next case. Force with
+    the wall at rest is :func:`ngf.api.drag_at_force` (at rest below ``F_c``, the sweep's
+    ``critical_force`` if given; a drag chain above it), always a cold start."""
 
-    def __init__(self):
+    def __init__(self, payload: dict):
         self.pb = None
+        self.critical_force = payload.get("critical_force")
 
     def solve(self, run, log):
         from ..fem.intruder_paths import walk_force, walk_speed, walk_wall_speed
 
+        if run.wall_speed == 0 and run.force is not None:
+            self.pb = None
+            return api.drag_at_force(run, log=log, critical_force_over_PaD=self.critical_force), "cold"
         pb, start = self.pb, "warm"
         mode = _mode(run)
         if pb is None or mode is None or _mode(pb.run) != mode or _rest(pb.run, mode) != _rest(run, mode):
@@ -176,7 +182,7 @@ def run_ladder(payload: dict, out: str, report=None, log_dir: str | None = None)
 
         for case in payload["cases"]:
             h, kind = case["hash"], case["kind"]
-            stepper = steppers.setdefault(kind, STEPPERS[kind]())
+            stepper = steppers.setdefault(kind, STEPPERS[kind](payload))
             done = case_dir(out, h) / "done.json"
             if done.exists():  # finished before (a retry, or the client died before recording it)
                 rec = json.loads(done.read_text())
@@ -201,6 +207,11 @@ def run_ladder(payload: dict, out: str, report=None, log_dir: str | None = None)
                 rec = {**finished_record(h, res, path, out, started, seconds, start), "case": describe(payload, case)}
                 atomic_write_text(done, json.dumps(rec, indent=1))  # last: the case is finished
                 log(f"case {h}: done ({start} start) in {seconds:.2f} s")
+            except InputError as exc:  # refused before meshing (ngf.limits): the case names its limit
+                stepper.reset()
+                reason = f"refused: {exc}"
+                rec.update(status="failed", reason=reason, seconds=time.perf_counter() - t0, finished_at=now())
+                log(f"case {h}: {reason}")
             except ConvergenceError as exc:
                 stepper.reset()
                 tail = ", ".join(f"{r:.3e}" for r in exc.residual_history[-3:])
