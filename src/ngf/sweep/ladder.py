@@ -22,6 +22,7 @@ import platform
 import socket
 import time
 import traceback
+from functools import partial
 from pathlib import Path
 
 from .. import api
@@ -110,9 +111,10 @@ def _rest(run, mode) -> dict:
 
 class _Cold:
     """Runs solved from their own start every time (no warm state is carried): the
-    split-bottom cell, the incline and its stopping height. ``solve`` names the API function."""
+    split-bottom cell, the incline and its stopping height. ``solve`` names the API function;
+    the ladder's ``payload`` (what every stepper is built from) is not needed."""
 
-    def __init__(self, solve: str):
+    def __init__(self, solve: str, payload: dict):
         self.name = solve
 
     def solve(self, run, log):
@@ -122,8 +124,9 @@ class _Cold:
         pass
 
 
-STEPPERS = {"annular": _Annular, "intruder": _Intruder, "split_bottom": lambda: _Cold("run_split_bottom"),
-            "incline": lambda: _Cold("run_incline"), "stopping_height": lambda: _Cold("run_stopping_height")}
+# kind -> a stepper built from the ladder's payload
+STEPPERS = {"annular": _Annular, "intruder": _Intruder, "split_bottom": partial(_Cold, "run_split_bottom"),
+            "incline": partial(_Cold, "run_incline"), "stopping_height": partial(_Cold, "run_stopping_height")}
 
 
 def scalars(data: dict) -> dict:
