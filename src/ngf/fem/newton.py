@@ -75,12 +75,21 @@ class _Factorization:
     slot: tuple | None = None  # (matrix, free-DOF mask, solver, inverse)
 
     @classmethod
-    def of(cls, matrix, freedofs, free: np.ndarray, solver: str, reuse: bool):
+    def stored(cls, matrix, free: np.ndarray, solver: str):
+        """The stored factorization if it is of ``matrix`` (an earlier Jacobian of it) with
+        these free DOFs and this solver, else None."""
         last = cls.slot
-        if reuse and last is not None and last[0] is matrix and last[2] == solver and np.array_equal(last[1], free):
-            last[3].Update()
-            TOTALS["pattern_reuses"] += 1
+        if last is not None and last[0] is matrix and last[2] == solver and np.array_equal(last[1], free):
             return last[3]
+        return None
+
+    @classmethod
+    def of(cls, matrix, freedofs, free: np.ndarray, solver: str, reuse: bool):
+        last = cls.stored(matrix, free, solver) if reuse else None
+        if last is not None:
+            last.Update()
+            TOTALS["pattern_reuses"] += 1
+            return last
         cls.slot = None  # free the old factorization first: never two alive at once
         inverse = matrix.Inverse(freedofs, inverse=solver)
         if reuse:
@@ -203,13 +212,12 @@ class Newton:
         the Jacobian is factorized and solved directly.
         """
         s, res = self.settings, self._res
-        last = _Factorization.slot
-        if s.krylov and last is not None and last[0] is self.form.mat and last[2] == rec.linear_solver \
-                and np.array_equal(last[1], self.free):
+        stored = _Factorization.stored(self.form.mat, self.free, rec.linear_solver) if s.krylov else None
+        if stored is not None:
             from .krylov import preconditioned_direction
 
             t0 = time.perf_counter()
-            step, kr = preconditioned_direction(self.form.mat, last[3], res, self.free, scale, eta,
+            step, kr = preconditioned_direction(self.form.mat, stored, res, self.free, scale, eta,
                                                 s.krylov_iterations)
             seconds = time.perf_counter() - t0
             rec.krylov_iterations += kr.iterations
@@ -255,7 +263,7 @@ class Newton:
         s, rec = self.settings, NewtonRecord(linear_solver=linear_solver(self.settings.linear_solver))
         cap = s.max_iterations if max_iterations is None else max_iterations
         x = self.x.vec
-        merits, etas = [], []  # the RMS scaled residual and the GMRES forcing term of each step
+        merit_prev = eta = None  # the last step's RMS scaled residual and GMRES forcing term
         dx = x.CreateVector()
         x_old = x.CreateVector()
         scale = None
@@ -279,9 +287,7 @@ class Newton:
                 return rec
             if it == cap:
                 break
-            eta = forcing_term(merit, merits[-1] if merits else None, etas[-1] if etas else None, rho, s.tolerance)
-            merits.append(merit)
-            etas.append(eta)
+            eta, merit_prev = forcing_term(merit, merit_prev, eta, rho, s.tolerance), merit
             how = self._direction(dx, rec, scale, eta)
             x_old.data = x
             alpha, rho_new, rejected = 1.0, np.inf, 0
