@@ -50,13 +50,20 @@ def test_families_run_on_two_workers_and_resume(tmp_path):
     assert not finished(tmp_path, creep_unit(units[0].name, units[0].run, [2.0, 2.2], [1e-6], critical_force=None))
 
 
-def test_a_failed_family_is_recorded_and_named(tmp_path):
-    """A family that cannot converge (one Newton iteration allowed) is recorded as failed with
-    its reason, writes no point, and is named so the figures are drawn without it."""
+def test_a_failed_family_is_recorded_and_named(tmp_path, monkeypatch):
+    """A family whose solve does not converge is recorded as failed with its reason, writes
+    no point, and is named so the figures are drawn without it. The cold creep solve is made
+    to raise as a stalled continuation does (what is tested is the engine's record; with a
+    one-iteration Newton cap instead, the real solver took 206 s at load 6 to exhaust its
+    fallbacks, 2026-12-16)."""
+    from ngf.errors import ConvergenceError
     from ngf.studies.creep_figures import _failed_families
 
-    run = intruder_run(L=8.0, force=1.5, wall_speed=1e-5, mesh_settings=SMALL_MESH, solver={"max_iterations": 1},
-                       **SMALL)
+    def stalls(problem, force, *args, **kw):
+        raise ConvergenceError("continuation stalled at 0 (target 1.5)", [1e-3, 9e-4])
+
+    monkeypatch.setattr("ngf.fem.intruder_paths.cold_creep_solve", stalls)
+    run = intruder_run(L=8.0, force=1.5, wall_speed=1e-5, mesh_settings=SMALL_MESH, **SMALL)
     unit = creep_unit("creep-bad", run, [2.0], [], critical_force=None)
     summary = run_units([unit], tmp_path, {"serial": True, "progress": False, "echo": False},
                         log=lambda m: None, allow_failed=True)
