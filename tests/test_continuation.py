@@ -71,3 +71,28 @@ def test_only_the_steps_before_the_target_run_in_the_intermediate_context():
     follow_path(solve_at, _State(), 0.0, 1.0, first_step=0.4, min_step=1e-3, log=lambda m: None,
                 intermediate=loose)
     assert seen == [(0.0, True), (0.4, True), (0.8, True), (0.6, True), (0.9, True), (1.0, False)]
+
+
+def test_a_crawling_path_stalls_after_its_failure_budget():
+    """A path whose steps fail, halve, succeed, grow and fail again never reaches
+    ``min_step``; with ``max_failures`` it is declared stalled at the last converged
+    parameter after that many failures (the cold creep path then walks the speed)."""
+    converged, failed = [0.0], []
+
+    def solve_at(s):  # a step longer than 0.1 from the last converged parameter fails
+        if s - converged[-1] > 0.1 + 1e-12:
+            failed.append(s)
+            raise ConvergenceError("too far", [])
+        converged.append(s)
+        return NewtonRecord()
+
+    def run(max_failures):
+        converged[:], failed[:] = [0.0], []
+        follow_path(solve_at, _State(), 0.0, 1.0, first_step=0.16, min_step=1e-3, log=lambda m: None,
+                    max_failures=max_failures)
+
+    run(None)  # crawls to the end: 0.16 fails, 0.08, then 0.2 fails, 0.14, ...
+    assert converged[-1] == 1.0 and len(failed) >= 3
+    with pytest.raises(ConvergenceError, match=r"stalled at 0\.\d+ \(target 1\): 3 failed steps"):
+        run(3)
+    assert len(failed) == 3 and converged[-1] < 1.0

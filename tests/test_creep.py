@@ -278,3 +278,21 @@ def test_a_stalled_force_path_continues_by_the_speed(creep, monkeypatch):
     assert calls == [2.0]  # the speed walk did not fall back to force steps
     assert pb.force_control.Get() == 1.0 and probes.forces(pb)["multiplier"] == pytest.approx(2.0, rel=1e-10)
     assert probes.intruder_speed(pb) == pytest.approx(v[2.0], rel=1e-4)
+
+
+def test_above_its_own_yield_force_the_force_path_hands_over_to_the_speed():
+    """``mu_s = 0.2`` at ``F = 1.784`` (0.75 of the paper material's ``F_c`` here, above this
+    material's own): the force steps fail at 1.299, 1.417 and 1.506 (the same three as on the
+    paper geometry, where they crawled for 50 min, docs/envelope.md), the path is declared
+    stalled after ``FORCE_PATH_FAILURES`` and the speed walk reaches the force: a drag faster
+    than the wall by two decades, at the target force."""
+    messages = []
+    run = intruder_run(L=8.0, force=1.784, wall_speed=1e-5, mesh_settings=SMALL_MESH, material={"mu_s": 0.2}, **SMALL)
+    pb = IntruderProblem(run, speed_scale=1e-5, log=messages.append)
+    cold_creep_solve(pb, 1.784)
+    assert pb.record.converged and pb.record.final_residual < run.solver.tolerance
+    assert probes.forces(pb)["multiplier"] == pytest.approx(1.784, rel=1e-9)
+    assert any("3 failed steps" in m and "walking the speed" in m for m in messages)
+    v = probes.intruder_speed(pb)
+    assert v < -100 * 1e-5  # along the load, far faster than the wall: above yield
+    assert v == pytest.approx(-2.039095e-3, rel=1e-3)  # measured 2026-12-16

@@ -31,6 +31,7 @@ def follow_path(
     initial_step: float | None = None,
     predictor: bool = False,
     intermediate: Callable[[], ContextManager] | None = None,
+    max_failures: int | None = None,
 ) -> NewtonRecord:
     """Solve at parameters from ``start`` to ``stop`` (inclusive), adaptively.
 
@@ -49,6 +50,13 @@ def follow_path(
     starting points of the next step, never results; the solve at ``stop`` is always at the
     run's own tolerance, so the state returned is converged as without it (inexact path
     following: ``docs/benchmarks.md``, the relaxed path tolerance).
+
+    ``max_failures``: the path is declared stalled (``ConvergenceError``, the state at the
+    last converged parameter) after that many failed steps in all, not only when a step falls
+    below ``min_step``. A path that fails, halves, succeeds, grows by 1.5 and fails again
+    crawls without ever reaching ``min_step`` (the cold creep force path at ``L/d = 40``: nine
+    failed steps in 52 min; at ``mu_s = 0.2``: three in 50 min, docs/envelope.md); a caller
+    with a better path for the rest of the way sets it.
     """
     relax = intermediate or contextlib.nullcontext
 
@@ -59,6 +67,7 @@ def follow_path(
             return solve_at(s)
 
     total = NewtonRecord()
+    failures = 0
     saved = state.vec.CreateVector()
     previous, s_prev = (state.vec.CreateVector(), None) if predictor else (None, None)
     direction = np.sign(stop - start) or 1.0
@@ -76,7 +85,12 @@ def follow_path(
         except ConvergenceError as exc:
             state.vec.data = saved
             step = abs(trial - s) / 2  # half the distance that failed (the last step may be short)
+            failures += 1
             log(f"continuation: step to {trial:.4g} failed ({exc}); step now {step:.3g}")
+            if max_failures is not None and failures >= max_failures:
+                raise ConvergenceError(
+                    f"continuation stalled at {s:.4g} (target {stop:.4g}): {failures} failed steps",
+                    total.residual_history) from exc
             if step < min_step:
                 raise ConvergenceError(
                     f"continuation stalled at {s:.4g} (target {stop:.4g})", total.residual_history

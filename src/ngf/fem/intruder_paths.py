@@ -181,6 +181,10 @@ def cold_rest_solve(problem: IntruderProblem, force_over_PaD: float) -> NewtonRe
 
 
 FIRST_FORCE_STEP = 1 / 16  # F/(P_a D): loading the carried intruder is stiff at first
+# failed force steps after which the cold creep path walks the speed instead: the paper case's
+# path has none; the crawls of L/d = 40 (nine) and mu_s = 0.2 (three, 30 Newton steps each) had
+# more, each costing minutes without reaching the minimum step (docs/envelope.md)
+FORCE_PATH_FAILURES = 3
 REFERENCE_AMPLITUDE = 1.8  # the paper's A, at which the creep start is verified
 
 
@@ -200,10 +204,12 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
        step is ``FIRST_FORCE_STEP`` (on the paper geometry steps of 0.5, 0.25 and 0.125
        from ``F = 0`` each stalled after 6-9 Newton iterations, 1/16 converged in 6); the
        steps before the target to ``solver.path_tolerance`` (:func:`walk_force`).
-    5. if that force path stalls with the intruder already moving along the load, the rest
-       of the way by :func:`walk_force_by_speed` from the last converged state (speed
-       control in ``log V``, then force control at the target): where ``log V`` is steep in
-       ``F`` (near ``F_c``, or far from the wall) the force steps stall, the speed steps need not.
+    5. if that force path stalls (a step below 1/64 of ``first_step``, or
+       ``FORCE_PATH_FAILURES`` failed steps in all) with the intruder already moving along
+       the load, the rest of the way by :func:`walk_force_by_speed` from the last converged
+       state (speed control in ``log V``, then force control at the target): where ``log V``
+       is steep in ``F`` (near or above ``F_c``, or far from the wall) the force steps stall,
+       the speed steps need not.
 
     With the wall turning, the fluidity is positive everywhere (no floor region), and
     every state on the path is a steady creep state.
@@ -222,7 +228,8 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
         total = amplitude_path(problem, amplitude)
     problem.record.merge(total)
     try:
-        total.merge(walk_force(problem, force_over_PaD, first_step, FIRST_FORCE_STEP))  # adds itself to the record
+        total.merge(walk_force(problem, force_over_PaD, first_step, FIRST_FORCE_STEP,  # adds itself to the record
+                               max_failures=FORCE_PATH_FAILURES))
     except ConvergenceError as exc:
         along = problem.state.components[SPEED].vec[0]  # the last converged state (follow_path restored it)
         if along <= 0:
@@ -316,7 +323,7 @@ def restore_capped(problem: IntruderProblem) -> None:
 
 def _walk(problem: IntruderProblem, set_parameter, start: float, stop: float, step: float, min_step: float,
           label, initial_step: float | None = None, predictor: bool = False,
-          path_tolerance: float | None = None) -> NewtonRecord:
+          path_tolerance: float | None = None, max_failures: int | None = None) -> NewtonRecord:
     """Continue the converged state from ``start`` to ``stop`` in one parameter
     (:func:`follow_path`): ``set_parameter(s)`` puts the problem at ``s``, then Newton on the
     steady system; the steps before ``stop`` to ``path_tolerance`` if given. The work is
@@ -328,26 +335,27 @@ def _walk(problem: IntruderProblem, set_parameter, start: float, stop: float, st
         return problem.newton(problem.form()).solve(label=label(s))
 
     rec = follow_path(at, problem.state, start, stop, step, min_step, problem.log, initial_step, predictor,
-                      intermediate=lambda: problem.relaxed(path_tolerance))
+                      intermediate=lambda: problem.relaxed(path_tolerance), max_failures=max_failures)
     problem.record.merge(rec)
     return rec
 
 
 
 def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: float = 0.5,
-               initial_step: float | None = None) -> NewtonRecord:
+               initial_step: float | None = None, max_failures: int | None = None) -> NewtonRecord:
     """Force control: continue the current state to ``F/(P_a D)`` = ``force_over_PaD``.
 
     Starts with a solve at the present target force; steps are at most ``first_step`` in
     ``F/(P_a D)`` (the first one ``initial_step`` if given), halved on failure down to 1/64
     of ``first_step``. The forces before the target are solved to ``solver.path_tolerance``
-    (if set; the target always to ``solver.tolerance``).
+    (if set; the target always to ``solver.tolerance``). ``max_failures``: stalled after that
+    many failed steps (:func:`~ngf.fem.continuation.follow_path`).
     """
     D = problem.run.geometry.diameter
     current = problem.target_force.Get() / D if problem.force_control.Get() else 0.0
     return _walk(problem, problem.set_force, current, force_over_PaD, first_step, first_step / 64,
                  lambda f: f"F/(P_a D)={f:.4g}", initial_step, problem.force_predictor,
-                 problem.run.solver.path_tolerance)
+                 problem.run.solver.path_tolerance, max_failures)
 
 
 
