@@ -3,7 +3,7 @@
 g/W = 6.3e-5 at A = 0.8, L = 16 (background.txt), is that of the paper geometry's L/d = 40
 (6.0e-5): it reproduces L/d = 40's stall in about 75 s instead of an hour.
 
-    PYTHONPATH=src python docs/results/envelope/residual-floor/lab.py A L FORCE H MODE [REGULARIZATION_JSON]
+    PYTHONPATH=src python docs/results/envelope/residual-floor/lab.py A L FORCE H MODE [REGULARIZATION_JSON [SOLVER_JSON]]
 
 MODE: strict (the solver as it is) or finite (the line search's admissibility reduced to
 finite values: the positive-pressure test off). H: element size on the intruder [d].
@@ -19,10 +19,11 @@ SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.
 A, L, force, h, mode = float(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4]), sys.argv[5]
 import json
 reg = json.loads(sys.argv[6]) if len(sys.argv) > 6 else {}
+solver = json.loads(sys.argv[7]) if len(sys.argv) > 7 else {}
 MESH = {"intruder_size": h, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}
 if mode == "finite":
     IntruderProblem.admissible = lambda self, state: bool(np.all(np.isfinite(state.vec.FV().NumPy())))
-run = intruder_run(L=L, force=force, wall_speed=1e-5, mesh_settings=MESH, material={"A": A}, regularization=reg, **SMALL)
+run = intruder_run(L=L, force=force, wall_speed=1e-5, mesh_settings=MESH, material={"A": A}, regularization=reg, solver=solver, **SMALL)
 pb = IntruderProblem(run, speed_scale=1e-5, log=lambda m: print(m, flush=True))
 t = time.perf_counter()
 def pmin():
