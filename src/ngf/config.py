@@ -144,10 +144,10 @@ class SolverSettings(BaseModel):
         True, description="re-use the symbolic factorization of the last Jacobian with the same sparsity pattern"
     )
     path_tolerance: float | None = Field(
-        1e-4, gt=0, lt=1e-2, description="scaled residual tolerance of the force-free start and the intermediate "
+        1e-3, gt=0, lt=1e-2, description="scaled residual tolerance of the force-free start and the intermediate "
         "steps of a force walk (states that only start the next step; the target is always solved to tolerance); "
-        "none: every step to tolerance. 1e-4: 31 instead of 54 Newton steps in a cold creep solve, the same V_c "
-        "to 4e-11 (docs/benchmarks.md)"
+        "none: every step to tolerance. A cold creep solve of the paper case: 54 Newton steps with none, 31 at "
+        "1e-4, 21 at 1e-3, the same V_c to 4e-11 and 1.4e-10 (docs/benchmarks.md)"
     )
     krylov: bool = Field(
         False, description="Newton directions by GMRES preconditioned with the last factorization of the same "
