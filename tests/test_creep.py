@@ -242,7 +242,7 @@ def test_relaxed_path_tolerance_reaches_the_same_creep_state():
     only to it, the target to ``solver.tolerance``): the same creep state as every step at the
     full tolerance, in fewer Newton steps (docs/benchmarks.md, issue 15 item 2)."""
     speeds, records = {}, {}
-    for tol in (None, 1e-4):
+    for tol in (None, 1e-4, 1e-3):
         run = intruder_run(L=8.0, force=2.0, wall_speed=1e-5, mesh_settings=SMALL_MESH,
                            solver={"path_tolerance": tol}, **SMALL)
         pb = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
@@ -250,7 +250,8 @@ def test_relaxed_path_tolerance_reaches_the_same_creep_state():
         speeds[tol], records[tol] = probes.intruder_speed(pb), pb.record
         assert pb.record.converged and pb.record.final_residual < run.solver.tolerance
     assert speeds[1e-4] == pytest.approx(speeds[None], rel=1e-7)
-    assert records[1e-4].iterations < records[None].iterations
+    assert speeds[1e-3] == pytest.approx(speeds[None], rel=1e-7)  # the default
+    assert records[1e-3].iterations <= records[1e-4].iterations < records[None].iterations
 
 
 def test_a_stalled_force_path_continues_by_the_speed(creep, monkeypatch):
