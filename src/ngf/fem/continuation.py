@@ -87,13 +87,11 @@ def follow_path(
             step = abs(trial - s) / 2  # half the distance that failed (the last step may be short)
             failures += 1
             log(f"continuation: step to {trial:.4g} failed ({exc}); step now {step:.3g}")
-            if max_failures is not None and failures >= max_failures:
+            budget_spent = max_failures is not None and failures >= max_failures
+            if budget_spent or step < min_step:
+                why = f": {failures} failed steps" if budget_spent else ""
                 raise ConvergenceError(
-                    f"continuation stalled at {s:.4g} (target {stop:.4g}): {failures} failed steps",
-                    total.residual_history) from exc
-            if step < min_step:
-                raise ConvergenceError(
-                    f"continuation stalled at {s:.4g} (target {stop:.4g})", total.residual_history
+                    f"continuation stalled at {s:.4g} (target {stop:.4g}){why}", total.residual_history
                 ) from exc
             continue
         if predictor:
