@@ -297,3 +297,33 @@ def test_above_its_own_yield_force_the_force_path_hands_over_to_the_speed():
     v = probes.intruder_speed(pb)
     assert v < -100 * 1e-5  # along the load, far faster than the wall: above yield
     assert v == pytest.approx(-2.039095e-3, rel=1e-3)  # measured 2026-12-16
+
+
+def test_where_force_and_speed_walks_both_fail_the_target_is_reached_in_pseudo_time(creep, monkeypatch):
+    """The last resort of :func:`cold_creep_solve` (``L/d = 40``'s residual floor,
+    docs/envelope.md): here the force path is made to stop at 1.5 and the speed walk to fail,
+    so the target 2.0 is reached in pseudo time from the state at 1.5. It must be the creep
+    state the plain force ladder reaches (the fixture), and be recorded as converged."""
+    from ngf.errors import ConvergenceError
+    from ngf.fem import intruder_paths
+
+    real_walk = intruder_paths.walk_force
+
+    def stalling_walk(problem, force, *args, **kwargs):
+        real_walk(problem, 1.5)
+        raise ConvergenceError("continuation stalled at 1.5 (target 2): 3 failed steps (made so by the test)", [])
+
+    def failing_speed_walk(problem, force):
+        raise ConvergenceError("speed walk failed (made so by the test)", [])
+
+    monkeypatch.setattr(intruder_paths, "walk_force", stalling_walk)
+    monkeypatch.setattr(intruder_paths, "walk_force_by_speed", failing_speed_walk)
+    _, v = creep
+    messages = []
+    run = intruder_run(L=8.0, force=2.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, **SMALL)
+    pb = IntruderProblem(run, speed_scale=1e-5, log=messages.append)
+    cold_creep_solve(pb, 2.0)
+    assert any("in pseudo time from the force path's last converged state" in m for m in messages)
+    assert pb.record.converged and pb.record.final_residual < run.solver.tolerance
+    assert pb.force_control.Get() == 1.0 and probes.forces(pb)["multiplier"] == pytest.approx(2.0, rel=1e-10)
+    assert probes.intruder_speed(pb) == pytest.approx(v[2.0], rel=1e-6)

@@ -19,41 +19,68 @@ from .newton import NewtonRecord
 
 
 def solve_pseudo_transient(problem: IntruderProblem, first_step: float = 0.1, max_steps: int = 60,
-                           label="ptc") -> NewtonRecord:
+                           label="ptc", rounds: int = 3) -> NewtonRecord:
     """Pseudo-transient continuation on the fluidity, then plain Newton.
 
     One Newton step per pseudo-time step; the step ``dtau`` grows with the ratio of
     successive residuals (switched evolution relaxation) until it exceeds 1e8, then the
-    steady system is solved by Newton to the tolerance. Like every step of a designed path,
-    not added to ``problem.record``: the path (``cold_*_solve``) adds its total once.
+    steady system is solved by Newton to the tolerance. If that Newton fails, up to
+    ``rounds`` rounds in all: pseudo time again from where the last one ended (not from
+    the failed Newton's iterate), ``dtau`` back at ``first_step``. Why rounds: where a few
+    partially yielded elements switch the local source on and off (``L/d = 40``'s residual
+    floor, docs/envelope.md), one round brought the residual from 0.7 to 5e-5 and Newton
+    then stalled; the second and third rounds reached 2e-12 (the reduced lab case,
+    docs/results/envelope/residual-floor/). Like every step of a designed path, not added
+    to ``problem.record``: the path (``cold_*_solve``) adds its total once.
     """
+    total = NewtonRecord()
+    end = problem.state.vec.CreateVector()
+    for round_ in range(1, rounds + 1):
+        name = label if round_ == 1 else f"{label} round {round_}"
+        total.merge(_pseudo_time_round(problem, first_step, max_steps, name))
+        end.data = problem.state.vec
+        try:
+            total.merge(problem.newton(problem.form()).solve(label=f"{name} newton"))
+            return total
+        except ConvergenceError as exc:
+            if round_ == rounds:
+                raise
+            problem.log(f"{name}: Newton after pseudo time failed ({exc}); pseudo time again from its end")
+            problem.state.vec.data = end
+    raise AssertionError("unreachable")
+
+
+def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: int, label: str) -> NewtonRecord:
+    """At most ``max_steps`` pseudo-time steps (:func:`solve_pseudo_transient`); the
+    pseudo-time term is off again at the end."""
     total = NewtonRecord()
     augmented = problem.newton(problem.form(pseudo_time=True))
     dtau, prev = first_step, None
     saved = problem.state.vec.CreateVector()
-    for _ in range(max_steps):
-        problem.old_fluidity.vec.data = problem.state.components[G_].vec
-        problem.inverse_step.Set(1.0 / dtau)
-        saved.data = problem.state.vec
-        try:
-            rec = augmented.solve(label=f"{label}[dtau={dtau:.2g}]", max_iterations=1, require_convergence=False)
-        except ConvergenceError:
-            problem.state.vec.data = saved  # a failed pseudo step is retried four times shorter
-            dtau /= 4
-            if dtau < 1e-6 * first_step:
-                raise
-            continue
-        total.merge(rec)
-        rho = rec.residual_history[-1]
-        if rho < problem.run.solver.tolerance:  # converged in pseudo time: the steady solve finishes
-            break
-        if prev is not None and np.isfinite(rho):
-            dtau = min(dtau * max(min(prev / rho, 4.0), 0.5), 1e9)
-        prev = rho
-        if dtau >= 1e8:
-            break
-    problem.inverse_step.Set(0.0)
-    total.merge(problem.newton(problem.form()).solve(label=f"{label} newton"))
+    try:
+        for _ in range(max_steps):
+            problem.old_fluidity.vec.data = problem.state.components[G_].vec
+            problem.inverse_step.Set(1.0 / dtau)
+            saved.data = problem.state.vec
+            try:
+                rec = augmented.solve(label=f"{label}[dtau={dtau:.2g}]", max_iterations=1, require_convergence=False)
+            except ConvergenceError:
+                problem.state.vec.data = saved  # a failed pseudo step is retried four times shorter
+                dtau /= 4
+                if dtau < 1e-6 * first_step:
+                    raise
+                continue
+            total.merge(rec)
+            rho = rec.residual_history[-1]
+            if rho < problem.run.solver.tolerance:  # converged in pseudo time: the steady solve finishes
+                break
+            if prev is not None and np.isfinite(rho):
+                dtau = min(dtau * max(min(prev / rho, 4.0), 0.5), 1e9)
+            prev = rho
+            if dtau >= 1e8:
+                break
+    finally:
+        problem.inverse_step.Set(0.0)
     return total
 
 
@@ -209,7 +236,9 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
        the load, the rest of the way by :func:`walk_force_by_speed` from the last converged
        state (speed control in ``log V``, then force control at the target): where ``log V``
        is steep in ``F`` (near or above ``F_c``, or far from the wall) the force steps stall,
-       the speed steps need not.
+       the speed steps need not;
+    6. if the speed walk fails too, the target force in pseudo time from the force path's
+       last converged state (:func:`pseudo_time_to_force`): ``L/d = 40``'s residual floor.
 
     With the wall turning, the fluidity is positive everywhere (no floor region), and
     every state on the path is a steady creep state.
@@ -235,8 +264,33 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
         if along <= 0:
             raise
         problem.log(f"force path stalled ({exc}); walking the speed to F/(P_a D) = {force_over_PaD:.6g} instead")
-        total.merge(walk_force_by_speed(problem, force_over_PaD))
+        last = problem.snapshot()
+        try:
+            total.merge(walk_force_by_speed(problem, force_over_PaD))
+        except ConvergenceError as exc2:
+            total.merge(pseudo_time_to_force(problem, force_over_PaD, last, exc2))
     return total
+
+
+def pseudo_time_to_force(problem: IntruderProblem, force_over_PaD: float, last: tuple, why: Exception
+                         ) -> NewtonRecord:
+    """Step 6 of :func:`cold_creep_solve`, the last resort: from the force path's last
+    converged state (``last``, a :meth:`~IntruderProblem.snapshot`), the target force in
+    pseudo time (:func:`solve_pseudo_transient`). Where the background fluidity at the
+    intruder is small (``L/d = 40``), Newton at the target stalls at a residual floor, in
+    force and in speed control alike: a few partially yielded elements at the intruder
+    switch the local source (``1/W`` times the yield excess) on and off between iterates.
+    Pseudo time damps the fluidity there until the switches settle (docs/envelope.md).
+    Adds itself to ``problem.record``."""
+    problem.log(f"speed walk failed ({why}); the target F/(P_a D) = {force_over_PaD:.6g} in pseudo time "
+                "from the force path's last converged state")
+    record = problem.record
+    problem.restore(*last)
+    problem.record = record
+    problem.set_force(force_over_PaD)
+    rec = solve_pseudo_transient(problem, label=f"F/(P_a D)={force_over_PaD:.4g} ptc")
+    problem.record.merge(rec)
+    return rec
 
 
 def free_intruder_solve(problem: IntruderProblem) -> NewtonRecord:
