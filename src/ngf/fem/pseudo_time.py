@@ -1,0 +1,95 @@
+"""Pseudo-transient continuation of a steady intruder solve: the dynamic fluidity equation
+``t0 dg/dt = A^2 lap g - |mu - mu_s| (g - g_loc)`` marched in a pseudo time ``tau`` whose step
+grows as the steady residual falls, then Newton on the steady system.
+
+It damps the fluidity where Newton's model of the local source fails (a start far from the
+solution, or partially yielded elements that switch the source on and off between iterates)
+and, like every step of a designed path, does not add itself to ``problem.record``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ConvergenceError
+from .intruder import G_, IntruderProblem
+from .newton import NewtonRecord
+
+
+def solve_pseudo_transient(problem: IntruderProblem, first_step: float = 0.1, max_steps: int = 60,
+                           label="ptc", rounds: int = 3) -> NewtonRecord:
+    """Pseudo-transient continuation on the fluidity, then plain Newton.
+
+    One Newton step per pseudo-time step; the step ``dtau`` grows with the ratio of
+    successive residuals (switched evolution relaxation) until it exceeds 1e8, then the
+    steady system is solved by Newton to the tolerance. If that Newton fails, up to
+    ``rounds`` rounds in all: pseudo time again from where the last one ended (not from
+    the failed Newton's iterate), ``dtau`` back at ``first_step``. Why rounds: where a few
+    partially yielded elements switch the local source on and off (``L/d = 40``'s residual
+    floor, docs/envelope.md), one round brought the residual from 0.7 to 5e-5 and Newton
+    then stalled; the second and third rounds reached 2e-12 (the reduced lab case,
+    docs/results/envelope/residual-floor/). Like every step of a designed path, not added
+    to ``problem.record``: the path (``cold_*_solve``) adds its total once.
+    """
+    total = NewtonRecord()
+    end = problem.state.vec.CreateVector()
+    for round_ in range(1, rounds + 1):
+        name = label if round_ == 1 else f"{label} round {round_}"
+        total.merge(_pseudo_time_round(problem, first_step, max_steps, name))
+        end.data = problem.state.vec
+        try:
+            total.merge(problem.newton(problem.form()).solve(label=f"{name} newton"))
+            return total
+        except ConvergenceError as exc:
+            if round_ == rounds:
+                raise
+            problem.log(f"{name}: Newton after pseudo time failed ({exc}); pseudo time again from its end")
+            problem.state.vec.data = end
+    raise AssertionError("unreachable")
+
+
+def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: int, label: str) -> NewtonRecord:
+    """At most ``max_steps`` pseudo-time steps (:func:`solve_pseudo_transient`); the
+    pseudo-time term is off again at the end."""
+    total = NewtonRecord()
+    augmented = problem.newton(problem.form(pseudo_time=True))
+    dtau, prev = first_step, None
+    saved = problem.state.vec.CreateVector()
+    try:
+        for _ in range(max_steps):
+            problem.old_fluidity.vec.data = problem.state.components[G_].vec
+            problem.inverse_step.Set(1.0 / dtau)
+            saved.data = problem.state.vec
+            try:
+                rec = augmented.solve(label=f"{label}[dtau={dtau:.2g}]", max_iterations=1, require_convergence=False)
+            except ConvergenceError:
+                problem.state.vec.data = saved  # a failed pseudo step is retried four times shorter
+                dtau /= 4
+                if dtau < 1e-6 * first_step:
+                    raise
+                continue
+            total.merge(rec)
+            rho = rec.residual_history[-1]
+            if rho < problem.run.solver.tolerance:  # converged in pseudo time: the steady solve finishes
+                break
+            if prev is not None and np.isfinite(rho):
+                dtau = min(dtau * max(min(prev / rho, 4.0), 0.5), 1e9)
+            prev = rho
+            if dtau >= 1e8:
+                break
+    finally:
+        problem.inverse_step.Set(0.0)
+    return total
+
+
+def newton_else_pseudo_transient(problem: IntruderProblem, label: str) -> NewtonRecord:
+    """Newton on the steady system; if it fails, pseudo-transient continuation from the
+    same start (:func:`solve_pseudo_transient`). Not added to ``problem.record``."""
+    saved = problem.state.vec.CreateVector()
+    saved.data = problem.state.vec
+    try:
+        return problem.newton(problem.form()).solve(label=f"{label} newton")
+    except ConvergenceError as exc:
+        problem.log(f"{label}: Newton failed ({exc}); pseudo-transient continuation")
+        problem.state.vec.data = saved
+        return solve_pseudo_transient(problem, label=f"{label} ptc")
