@@ -254,6 +254,25 @@ def test_relaxed_path_tolerance_reaches_the_same_creep_state():
     assert records[1e-3].iterations <= records[1e-4].iterations < records[None].iterations
 
 
+def test_intermediate_states_have_a_looser_tolerance_and_a_smaller_iteration_cap(creep):
+    """``IntruderProblem.relaxed(tolerance, max_iterations)``: the Newton solves inside it
+    (the force steps before the target, ``FORCE_STEP_ITERATIONS``) stop sooner; outside it
+    the run's own settings hold again."""
+    from ngf.fem.intruder_paths import FORCE_STEP_ITERATIONS
+
+    pb, _ = creep
+    form, own = pb.form(), pb.run.solver
+    assert FORCE_STEP_ITERATIONS < own.max_iterations
+    with pb.relaxed(1e-3, FORCE_STEP_ITERATIONS):
+        inside = pb.newton(form).settings
+        with pb.relaxed(None):  # nested: the inner context's (no) change, then the outer's again
+            assert pb.newton(form).settings.max_iterations == own.max_iterations
+        assert pb.newton(form).settings.max_iterations == FORCE_STEP_ITERATIONS
+    assert (inside.tolerance, inside.max_iterations) == (1e-3, FORCE_STEP_ITERATIONS)
+    after = pb.newton(form).settings
+    assert (after.tolerance, after.max_iterations) == (own.tolerance, own.max_iterations)
+
+
 def test_a_stalled_force_path_continues_by_the_speed(creep, monkeypatch):
     """cold_creep_solve: when the force steps stall (here made to stall above F = 1.5) with
     the intruder moving along the load, the rest of the way is walked in the speed

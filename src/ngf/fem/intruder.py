@@ -52,6 +52,7 @@ class IntruderProblem:
     timings: dict = field(default_factory=dict)
     force_predictor: bool = False  # walk_force: secant predictor between force steps (benchmarks/)
     tolerance_override: float | None = None  # a looser Newton tolerance while ``relaxed`` (intermediate states)
+    iteration_override: int | None = None  # a smaller Newton iteration cap while ``relaxed``
 
     def __post_init__(self):
         from ngsolve import CoefficientFunction, FESpace, GridFunction, H1, NumberSpace, Parameter
@@ -222,17 +223,22 @@ class IntruderProblem:
         settings = self.element.solver_settings(settings or self.run.solver)
         if self.tolerance_override is not None:
             settings = settings.model_copy(update={"tolerance": max(settings.tolerance, self.tolerance_override)})
+        if self.iteration_override is not None:
+            settings = settings.model_copy(update={"max_iterations": min(settings.max_iterations,
+                                                                         self.iteration_override)})
         return Newton(form, self.state, self.space.FreeDofs(), self.row_scale(), settings, self.admissible, self.log)
 
     @contextlib.contextmanager
-    def relaxed(self, tolerance: float | None):
-        """Newton solves inside run to ``max(tolerance, solver.tolerance)`` (``None``: no
-        change): for states that only start a later solve (``continuation.follow_path``)."""
-        before, self.tolerance_override = self.tolerance_override, tolerance
+    def relaxed(self, tolerance: float | None, max_iterations: int | None = None):
+        """Newton solves inside run to ``max(tolerance, solver.tolerance)`` and at most
+        ``min(max_iterations, solver.max_iterations)`` iterations (``None``: no change): for
+        states that only start a later solve (``continuation.follow_path``)."""
+        before = self.tolerance_override, self.iteration_override
+        self.tolerance_override, self.iteration_override = tolerance, max_iterations
         try:
             yield
         finally:
-            self.tolerance_override = before
+            self.tolerance_override, self.iteration_override = before
 
     def admissible(self, state) -> bool:
         """Finite, and the pressure the law sees positive at every granular vertex."""

@@ -134,6 +134,11 @@ FIRST_FORCE_STEP = 1 / 16  # F/(P_a D): loading the carried intruder is stiff at
 # path has none; the crawls of L/d = 40 (nine) and mu_s = 0.2 (three, 30 Newton steps each) had
 # more, each costing minutes without reaching the minimum step (docs/envelope.md)
 FORCE_PATH_FAILURES = 3
+# Newton iterations of a force step before the target (walk_force; the target keeps
+# solver.max_iterations). In the envelope's ladder logs of 2026-12-16 63 of 65 converged force
+# steps took at most 8 iterations (one 16, one 28), and 8 of the 30 failed steps failed only
+# after 28-30: at 12 they fail sooner and the failure budget hands over to the speed walk.
+FORCE_STEP_ITERATIONS = 12
 REFERENCE_AMPLITUDE = 1.8  # the paper's A, at which the creep start is verified
 
 
@@ -299,11 +304,13 @@ def restore_capped(problem: IntruderProblem) -> None:
 
 def _walk(problem: IntruderProblem, set_parameter, start: float, stop: float, step: float, min_step: float,
           label, initial_step: float | None = None, predictor: bool = False,
-          path_tolerance: float | None = None, max_failures: int | None = None) -> NewtonRecord:
+          path_tolerance: float | None = None, max_failures: int | None = None,
+          path_iterations: int | None = None) -> NewtonRecord:
     """Continue the converged state from ``start`` to ``stop`` in one parameter
     (:func:`follow_path`): ``set_parameter(s)`` puts the problem at ``s``, then Newton on the
-    steady system; the steps before ``stop`` to ``path_tolerance`` if given. The work is
-    added to ``problem.record`` (what results report)."""
+    steady system; the steps before ``stop`` to ``path_tolerance`` and in at most
+    ``path_iterations`` Newton iterations if given. The work is added to ``problem.record``
+    (what results report)."""
     from .continuation import follow_path
 
     def at(s):
@@ -311,7 +318,8 @@ def _walk(problem: IntruderProblem, set_parameter, start: float, stop: float, st
         return problem.newton(problem.form()).solve(label=label(s))
 
     rec = follow_path(at, problem.state, start, stop, step, min_step, problem.log, initial_step, predictor,
-                      intermediate=lambda: problem.relaxed(path_tolerance), max_failures=max_failures)
+                      intermediate=lambda: problem.relaxed(path_tolerance, path_iterations),
+                      max_failures=max_failures)
     problem.record.merge(rec)
     return rec
 
@@ -324,14 +332,15 @@ def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: floa
     Starts with a solve at the present target force; steps are at most ``first_step`` in
     ``F/(P_a D)`` (the first one ``initial_step`` if given), halved on failure down to 1/64
     of ``first_step``. The forces before the target are solved to ``solver.path_tolerance``
-    (if set; the target always to ``solver.tolerance``). ``max_failures``: stalled after that
+    (if set; the target always to ``solver.tolerance``) in at most ``FORCE_STEP_ITERATIONS``
+    Newton iterations. ``max_failures``: stalled after that
     many failed steps (:func:`~ngf.fem.continuation.follow_path`).
     """
     D = problem.run.geometry.diameter
     current = problem.target_force.Get() / D if problem.force_control.Get() else 0.0
     return _walk(problem, problem.set_force, current, force_over_PaD, first_step, first_step / 64,
                  lambda f: f"F/(P_a D)={f:.4g}", initial_step, problem.force_predictor,
-                 problem.run.solver.path_tolerance, max_failures)
+                 problem.run.solver.path_tolerance, max_failures, FORCE_STEP_ITERATIONS)
 
 
 
