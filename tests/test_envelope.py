@@ -125,6 +125,30 @@ def test_force_at_rest_below_the_critical_force_is_no_flow(reduced):
     assert res["critical_force_over_PaD"] == REDUCED_CRITICAL_FORCE and res["critical_force_source"] == "given"
 
 
+def test_a_background_fluidity_as_small_as_at_L40_still_converges():
+    """``L/d = 40``'s residual floor on the reduced annulus (docs/envelope.md): at ``A = 0.8``,
+    ``L = 16`` the 1D background fluidity at the intruder, ``g/W`` 6.3e-5, is the paper
+    geometry's at ``L/d = 40`` (6.0e-5). The force path stalls, the speed walk's first solve
+    stops at the floor, and the target force is reached in pseudo time from the force path's
+    last state (before: no result, docs/results/envelope/residual-floor/floor_*.log)."""
+    from ngf.api import intruder_run
+    from ngf.fem import intruder_probes as probes
+    from ngf.fem.intruder import IntruderProblem
+    from ngf.fem.intruder_paths import cold_creep_solve
+
+    messages = []
+    run = intruder_run(L=16.0, force=1.784, wall_speed=1e-5, mesh_settings=REDUCED["mesh"], material={"A": 0.8},
+                       geometry={k: v for k, v in REDUCED["geometry"].items() if k != "distance"})
+    pb = IntruderProblem(run, speed_scale=1e-5, log=messages.append)
+    cold_creep_solve(pb, 1.784)
+    assert pb.record.converged and pb.record.final_residual < run.solver.tolerance
+    assert probes.forces(pb)["multiplier"] == pytest.approx(1.784, rel=1e-10)
+    assert any("in pseudo time from the force path's last converged state" in m for m in messages)
+    # measured 2026-12-16: -1.0693487e-9 by this route and -1.0693488e-9 with pseudo time at every step
+    assert probes.intruder_speed(pb) == pytest.approx(-1.0693487e-9, rel=1e-6)
+    assert probes.extremes(pb)["min_pressure"] > 0
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["envelope.toml", "envelope-drag.toml"])
 def test_full_envelope(name, tmp_path):

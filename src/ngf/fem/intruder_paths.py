@@ -164,8 +164,9 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
        state (speed control in ``log V``, then force control at the target): where ``log V``
        is steep in ``F`` (near or above ``F_c``, or far from the wall) the force steps stall,
        the speed steps need not;
-    6. if the speed walk fails too, the target force in pseudo time from the force path's
-       last converged state (:func:`pseudo_time_to_force`): ``L/d = 40``'s residual floor.
+    6. if the speed walk fails too, or cannot start (the intruder still carried by the
+       flow), the target force in pseudo time from the force
+       path's last converged state (:func:`pseudo_time_to_force`): ``L/d = 40``'s residual floor.
 
     With the wall turning, the fluidity is positive everywhere (no floor region), and
     every state on the path is a steady creep state.
@@ -187,15 +188,16 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
         total.merge(walk_force(problem, force_over_PaD, first_step, FIRST_FORCE_STEP,  # adds itself to the record
                                max_failures=FORCE_PATH_FAILURES))
     except ConvergenceError as exc:
-        along = problem.state.components[SPEED].vec[0]  # the last converged state (follow_path restored it)
-        if along <= 0:
-            raise
-        problem.log(f"force path stalled ({exc}); walking the speed to F/(P_a D) = {force_over_PaD:.6g} instead")
-        last = problem.snapshot()
-        try:
-            total.merge(walk_force_by_speed(problem, force_over_PaD))
-        except ConvergenceError as exc2:
-            total.merge(pseudo_time_to_force(problem, force_over_PaD, last, exc2))
+        last = problem.snapshot()  # the last converged state (follow_path restored it)
+        why = exc
+        if problem.state.components[SPEED].vec[0] > 0:  # moving along the load: the speed walk can start
+            problem.log(f"force path stalled ({exc}); walking the speed to F/(P_a D) = {force_over_PaD:.6g} instead")
+            try:
+                total.merge(walk_force_by_speed(problem, force_over_PaD))
+                return total
+            except ConvergenceError as exc2:
+                why = exc2
+        total.merge(pseudo_time_to_force(problem, force_over_PaD, last, why))
     return total
 
 
@@ -203,13 +205,14 @@ def pseudo_time_to_force(problem: IntruderProblem, force_over_PaD: float, last: 
                          ) -> NewtonRecord:
     """Step 6 of :func:`cold_creep_solve`, the last resort: from the force path's last
     converged state (``last``, a :meth:`~IntruderProblem.snapshot`), the target force in
-    pseudo time (:func:`solve_pseudo_transient`). Where the background fluidity at the
-    intruder is small (``L/d = 40``), Newton at the target stalls at a residual floor, in
-    force and in speed control alike: a few partially yielded elements at the intruder
-    switch the local source (``1/W`` times the yield excess) on and off between iterates.
+    pseudo time (:func:`solve_pseudo_transient`); ``why`` is what failed before, for the log.
+    Where the background fluidity at the intruder is small (``L/d = 40``), Newton stalls at
+    a residual floor, in force and in speed control alike: a few partially yielded elements
+    at the intruder switch the local source (``1/W`` times the yield excess) on and off
+    between iterates.
     Pseudo time damps the fluidity there until the switches settle (docs/envelope.md).
     Adds itself to ``problem.record``."""
-    problem.log(f"speed walk failed ({why}); the target F/(P_a D) = {force_over_PaD:.6g} in pseudo time "
+    problem.log(f"{why}; the target F/(P_a D) = {force_over_PaD:.6g} in pseudo time "
                 "from the force path's last converged state")
     record = problem.record
     problem.restore(*last)
