@@ -16,58 +16,7 @@ from ..errors import ConvergenceError
 from . import intruder_probes as probes
 from .intruder import G_, SPEED, IntruderProblem
 from .newton import NewtonRecord
-
-
-def solve_pseudo_transient(problem: IntruderProblem, first_step: float = 0.1, max_steps: int = 60,
-                           label="ptc") -> NewtonRecord:
-    """Pseudo-transient continuation on the fluidity, then plain Newton.
-
-    One Newton step per pseudo-time step; the step ``dtau`` grows with the ratio of
-    successive residuals (switched evolution relaxation) until it exceeds 1e8, then the
-    steady system is solved by Newton to the tolerance. Like every step of a designed path,
-    not added to ``problem.record``: the path (``cold_*_solve``) adds its total once.
-    """
-    total = NewtonRecord()
-    augmented = problem.newton(problem.form(pseudo_time=True))
-    dtau, prev = first_step, None
-    saved = problem.state.vec.CreateVector()
-    for _ in range(max_steps):
-        problem.old_fluidity.vec.data = problem.state.components[G_].vec
-        problem.inverse_step.Set(1.0 / dtau)
-        saved.data = problem.state.vec
-        try:
-            rec = augmented.solve(label=f"{label}[dtau={dtau:.2g}]", max_iterations=1, require_convergence=False)
-        except ConvergenceError:
-            problem.state.vec.data = saved  # a failed pseudo step is retried four times shorter
-            dtau /= 4
-            if dtau < 1e-6 * first_step:
-                raise
-            continue
-        total.merge(rec)
-        rho = rec.residual_history[-1]
-        if rho < problem.run.solver.tolerance:  # converged in pseudo time: the steady solve finishes
-            break
-        if prev is not None and np.isfinite(rho):
-            dtau = min(dtau * max(min(prev / rho, 4.0), 0.5), 1e9)
-        prev = rho
-        if dtau >= 1e8:
-            break
-    problem.inverse_step.Set(0.0)
-    total.merge(problem.newton(problem.form()).solve(label=f"{label} newton"))
-    return total
-
-
-def newton_else_pseudo_transient(problem: IntruderProblem, label: str) -> NewtonRecord:
-    """Newton on the steady system; if it fails, pseudo-transient continuation from the
-    same start (:func:`solve_pseudo_transient`). Not added to ``problem.record``."""
-    saved = problem.state.vec.CreateVector()
-    saved.data = problem.state.vec
-    try:
-        return problem.newton(problem.form()).solve(label=f"{label} newton")
-    except ConvergenceError as exc:
-        problem.log(f"{label}: Newton failed ({exc}); pseudo-transient continuation")
-        problem.state.vec.data = saved
-        return solve_pseudo_transient(problem, label=f"{label} ptc")
+from .pseudo_time import newton_else_pseudo_transient, solve_pseudo_transient
 
 
 COLD_FLUIDITY_FLOOR = 1e-3  # relative floor of cold solves; lower floors are reached by continuation
@@ -185,6 +134,11 @@ FIRST_FORCE_STEP = 1 / 16  # F/(P_a D): loading the carried intruder is stiff at
 # path has none; the crawls of L/d = 40 (nine) and mu_s = 0.2 (three, 30 Newton steps each) had
 # more, each costing minutes without reaching the minimum step (docs/envelope.md)
 FORCE_PATH_FAILURES = 3
+# Newton iterations of a force step before the target (walk_force; the target keeps
+# solver.max_iterations). In the envelope's ladder logs of 2026-12-16 63 of 65 converged force
+# steps took at most 8 iterations (one 16, one 28), and 8 of the 30 failed steps failed only
+# after 28-30: at 12 they fail sooner and the failure budget hands over to the speed walk.
+FORCE_STEP_ITERATIONS = 12
 REFERENCE_AMPLITUDE = 1.8  # the paper's A, at which the creep start is verified
 
 
@@ -209,7 +163,10 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
        the load, the rest of the way by :func:`walk_force_by_speed` from the last converged
        state (speed control in ``log V``, then force control at the target): where ``log V``
        is steep in ``F`` (near or above ``F_c``, or far from the wall) the force steps stall,
-       the speed steps need not.
+       the speed steps need not;
+    6. if the speed walk fails too, or cannot start (the intruder still carried by the
+       flow), the target force in pseudo time from the force
+       path's last converged state (:func:`pseudo_time_to_force`): ``L/d = 40``'s residual floor.
 
     With the wall turning, the fluidity is positive everywhere (no floor region), and
     every state on the path is a steady creep state.
@@ -231,12 +188,39 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
         total.merge(walk_force(problem, force_over_PaD, first_step, FIRST_FORCE_STEP,  # adds itself to the record
                                max_failures=FORCE_PATH_FAILURES))
     except ConvergenceError as exc:
-        along = problem.state.components[SPEED].vec[0]  # the last converged state (follow_path restored it)
-        if along <= 0:
-            raise
-        problem.log(f"force path stalled ({exc}); walking the speed to F/(P_a D) = {force_over_PaD:.6g} instead")
-        total.merge(walk_force_by_speed(problem, force_over_PaD))
+        last = problem.snapshot()  # the last converged state (follow_path restored it)
+        why = exc
+        if problem.state.components[SPEED].vec[0] > 0:  # moving along the load: the speed walk can start
+            problem.log(f"force path stalled ({exc}); walking the speed to F/(P_a D) = {force_over_PaD:.6g} instead")
+            try:
+                total.merge(walk_force_by_speed(problem, force_over_PaD))
+                return total
+            except ConvergenceError as exc2:
+                why = exc2
+        total.merge(pseudo_time_to_force(problem, force_over_PaD, last, why))
     return total
+
+
+def pseudo_time_to_force(problem: IntruderProblem, force_over_PaD: float, last: tuple, why: Exception
+                         ) -> NewtonRecord:
+    """Step 6 of :func:`cold_creep_solve`, the last resort: from the force path's last
+    converged state (``last``, a :meth:`~IntruderProblem.snapshot`), the target force in
+    pseudo time (:func:`solve_pseudo_transient`); ``why`` is what failed before, for the log.
+    Where the background fluidity at the intruder is small (``L/d = 40``), Newton stalls at
+    a residual floor, in force and in speed control alike: a few partially yielded elements
+    at the intruder switch the local source (``1/W`` times the yield excess) on and off
+    between iterates.
+    Pseudo time damps the fluidity there until the switches settle (docs/envelope.md).
+    Adds itself to ``problem.record``."""
+    problem.log(f"{why}; the target F/(P_a D) = {force_over_PaD:.6g} in pseudo time "
+                "from the force path's last converged state")
+    record = problem.record
+    problem.restore(*last)
+    problem.record = record
+    problem.set_force(force_over_PaD)
+    rec = solve_pseudo_transient(problem, label=f"F/(P_a D)={force_over_PaD:.4g} ptc")
+    problem.record.merge(rec)
+    return rec
 
 
 def free_intruder_solve(problem: IntruderProblem) -> NewtonRecord:
@@ -323,11 +307,13 @@ def restore_capped(problem: IntruderProblem) -> None:
 
 def _walk(problem: IntruderProblem, set_parameter, start: float, stop: float, step: float, min_step: float,
           label, initial_step: float | None = None, predictor: bool = False,
-          path_tolerance: float | None = None, max_failures: int | None = None) -> NewtonRecord:
+          path_tolerance: float | None = None, max_failures: int | None = None,
+          path_iterations: int | None = None) -> NewtonRecord:
     """Continue the converged state from ``start`` to ``stop`` in one parameter
     (:func:`follow_path`): ``set_parameter(s)`` puts the problem at ``s``, then Newton on the
-    steady system; the steps before ``stop`` to ``path_tolerance`` if given. The work is
-    added to ``problem.record`` (what results report)."""
+    steady system; the steps before ``stop`` to ``path_tolerance`` and in at most
+    ``path_iterations`` Newton iterations if given. The work is added to ``problem.record``
+    (what results report)."""
     from .continuation import follow_path
 
     def at(s):
@@ -335,7 +321,8 @@ def _walk(problem: IntruderProblem, set_parameter, start: float, stop: float, st
         return problem.newton(problem.form()).solve(label=label(s))
 
     rec = follow_path(at, problem.state, start, stop, step, min_step, problem.log, initial_step, predictor,
-                      intermediate=lambda: problem.relaxed(path_tolerance), max_failures=max_failures)
+                      intermediate=lambda: problem.relaxed(path_tolerance, path_iterations),
+                      max_failures=max_failures)
     problem.record.merge(rec)
     return rec
 
@@ -348,14 +335,15 @@ def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: floa
     Starts with a solve at the present target force; steps are at most ``first_step`` in
     ``F/(P_a D)`` (the first one ``initial_step`` if given), halved on failure down to 1/64
     of ``first_step``. The forces before the target are solved to ``solver.path_tolerance``
-    (if set; the target always to ``solver.tolerance``). ``max_failures``: stalled after that
+    (if set; the target always to ``solver.tolerance``) in at most ``FORCE_STEP_ITERATIONS``
+    Newton iterations. ``max_failures``: stalled after that
     many failed steps (:func:`~ngf.fem.continuation.follow_path`).
     """
     D = problem.run.geometry.diameter
     current = problem.target_force.Get() / D if problem.force_control.Get() else 0.0
     return _walk(problem, problem.set_force, current, force_over_PaD, first_step, first_step / 64,
                  lambda f: f"F/(P_a D)={f:.4g}", initial_step, problem.force_predictor,
-                 problem.run.solver.path_tolerance, max_failures)
+                 problem.run.solver.path_tolerance, max_failures, FORCE_STEP_ITERATIONS)
 
 
 
