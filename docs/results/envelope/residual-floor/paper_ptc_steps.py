@@ -15,32 +15,9 @@ from ngf.fem.intruder import IntruderProblem
 
 A = float(sys.argv[1]) if len(sys.argv) > 1 else 0.9
 FORCE = 0.75 * 2.429774135380553
-base = IntruderProblem.newton
+from step_fallback import back_steps_by_pseudo_time
 
-
-class NewtonElsePseudoTime:
-    def __init__(self, problem, newton):
-        self.problem, self.newton = problem, newton
-
-    def solve(self, label="newton", **kw):
-        if kw or not (label.startswith("F/(P_a D)") or label.startswith("V=")) or " ptc" in label:
-            return self.newton.solve(label=label, **kw)
-        saved = self.problem.state.vec.CreateVector()
-        saved.data = self.problem.state.vec
-        try:
-            return self.newton.solve(label=label)
-        except ConvergenceError as exc:
-            self.problem.log(f"{label}: Newton failed ({exc}); pseudo time from the step's start")
-            self.problem.state.vec.data = saved
-            return ip.solve_pseudo_transient(self.problem, label=f"{label} ptc")
-
-
-def newton(self, form, settings=None):
-    solver = base(self, form, settings)
-    return NewtonElsePseudoTime(self, solver) if form is self.form() else solver
-
-
-IntruderProblem.newton = newton
+back_steps_by_pseudo_time(nest=False)
 run = intruder_run(L=24.0, force=FORCE, wall_speed=1e-5, material={"A": A})
 pb = IntruderProblem(run, speed_scale=1e-5, log=lambda m: print(m, flush=True))
 t = time.perf_counter()

@@ -10,7 +10,6 @@ ngf/fem/newton.py (not kept): a non-monotone line search that accepts a step if 
 falls below the largest of the last five iterations' (Grippo, Lampariello, Lucidi 1986).
 """
 import sys, time
-import numpy as np
 import ngsolve
 from ngf.api import intruder_run
 from ngf.fem import forms, intruder_paths as ip
@@ -27,24 +26,8 @@ if mode == "bonus":
         return forms.fluidity_balance(law, law.stress_ratio(u, G), P, G, phi, ngsolve.dx(definedon=region, bonus_intorder=B))
     forms.fluidity = fluidity
 if mode == "ptc":
-    base = IntruderProblem.newton
-    class Wrapped:
-        def __init__(self, pb, nt, form):
-            self.pb, self.nt, self.form = pb, nt, form
-        def solve(self, label="newton", **kw):
-            if kw or not (label.startswith("F/(P_a D)") or label.startswith("V=")):
-                return self.nt.solve(label=label, **kw)
-            saved = self.pb.state.vec.CreateVector(); saved.data = self.pb.state.vec
-            try:
-                return self.nt.solve(label=label)
-            except ConvergenceError as exc:
-                self.pb.log(f"{label}: Newton failed ({exc}); PTC from the step's start")
-                self.pb.state.vec.data = saved
-                return ip.solve_pseudo_transient(self.pb, label=f"{label} ptc")
-    def newton(self, form, settings=None):
-        nt = base(self, form, settings)
-        return Wrapped(self, nt, form) if form is self.form() else nt
-    IntruderProblem.newton = newton
+    from step_fallback import back_steps_by_pseudo_time
+    back_steps_by_pseudo_time(nest=True)  # the log line reads "PTC from the step's start" in the committed log
 run = intruder_run(L=16.0, force=1.784, wall_speed=1e-5, mesh_settings=MESH, material={"A": 0.8}, regularization=reg, **SMALL)
 pb = IntruderProblem(run, speed_scale=1e-5, log=lambda m: print(m, flush=True))
 t = time.perf_counter()

@@ -1,6 +1,5 @@
 """Residual-floor lab, where: which component and place holds the largest scaled residual at
 every residual evaluation of the last solves (Newton.residual_norms wrapped)."""
-import sys
 import numpy as np
 from ngf.fem import newton as nw
 from ngf.api import intruder_run
