@@ -165,8 +165,8 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
        is steep in ``F`` (near or above ``F_c``, or far from the wall) the force steps stall,
        the speed steps need not;
     6. if the speed walk fails too, or cannot start (the intruder still carried by the
-       flow), the target force in pseudo time from the force
-       path's last converged state (:func:`pseudo_time_to_force`): ``L/d = 40``'s residual floor.
+       flow), the target force in pseudo time from the force path's last converged state
+       (:func:`pseudo_time_to_force`): ``L/d = 40``'s residual floor.
 
     With the wall turning, the fluidity is positive everywhere (no floor region), and
     every state on the path is a steady creep state.
@@ -209,9 +209,9 @@ def pseudo_time_to_force(problem: IntruderProblem, force_over_PaD: float, last: 
     Where the background fluidity at the intruder is small (``L/d = 40``), Newton stalls at
     a residual floor, in force and in speed control alike: a few partially yielded elements
     at the intruder switch the local source (``1/W`` times the yield excess) on and off
-    between iterates.
-    Pseudo time damps the fluidity there until the switches settle (docs/envelope.md).
-    Adds itself to ``problem.record``."""
+    between iterates. Pseudo time damps the fluidity there until the switches settle
+    (docs/envelope.md). Adds itself to ``problem.record`` (kept across the restore: the
+    failed walks added nothing to it)."""
     problem.log(f"{why}; the target F/(P_a D) = {force_over_PaD:.6g} in pseudo time "
                 "from the force path's last converged state")
     record = problem.record
