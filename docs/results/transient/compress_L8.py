@@ -7,7 +7,7 @@ SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.
 SMALL_MESH = {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}
 intr = api.intruder_run(L=8.0, speed=1e-3, mesh_settings=SMALL_MESH, **SMALL, solver={"progress": False})
 run = transient_intruder_run(intr, stepping={"initial_state": "compressed"})
-pb = IntruderProblem(intr, speed_scale=1e-3, log=lambda m: None)
+pb = IntruderProblem(intr, speed_scale=1e-3, log=lambda m: None, ring=True)
 st = make_stepper(pb, run, print)
 pb.set_speed(1e-3)
 s = start(st, "compressed", hold_intruder=lambda: _held(pb))

@@ -7,7 +7,7 @@ SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.
 SMALL_MESH = {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}
 V = float(sys.argv[1]) if len(sys.argv) > 1 else 1e-4
 run = intruder_run(L=8.0, speed=V, mesh_settings=SMALL_MESH, **SMALL, solver={"progress": False})
-pb = IntruderProblem(run, speed_scale=V, log=lambda m: None)
+pb = IntruderProblem(run, speed_scale=V, log=lambda m: None, ring=True)
 pb.set_speed(V)
 st = TimeStepper(pb, 5e4, 2e5, StepControl(first_step=1e-7, max_step=1.0), log=print)
 st.uniform_start()

@@ -173,7 +173,7 @@ def intruder_history(run: TransientIntruderRun, log=print, checkpoint=None) -> O
     r = run.intruder
     drag = r.speed is not None
     scale = r.speed if drag else r.wall_speed
-    pb = IntruderProblem(r, speed_scale=scale, log=log)
+    pb = IntruderProblem(r, speed_scale=scale, log=log, ring=True)
     stepper = make_stepper(pb, run, log)
     out = Outcome(pb, stepper)
     monitor, snap = IntruderMonitor(pb, stepper), _Snapshots(out)

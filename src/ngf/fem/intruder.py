@@ -53,6 +53,9 @@ class IntruderProblem:
     force_predictor: bool = False  # walk_force: secant predictor between force steps (benchmarks/)
     tolerance_override: float | None = None  # a looser Newton tolerance while ``relaxed`` (intermediate states)
     iteration_override: int | None = None  # a smaller Newton iteration cap while ``relaxed``
+    # the outer wall a rigid ring whose radial motion enters volume integrals through its lift:
+    # the time-stepped route (ngf.fem.transient); its scalar is then the LAM_P component
+    ring: bool = False
 
     def __post_init__(self):
         from ngsolve import CoefficientFunction, FESpace, GridFunction, H1, NumberSpace, Parameter
@@ -75,7 +78,7 @@ class IntruderProblem:
             el.velocity(m, dirichlet="inner|outer", definedon=flowing),
             el.pressure(m, definedon=granular),
             el.fluidity(m),
-            NumberSpace(m),  # steady: the pressure level's multiplier; time-stepped: the ring (ngf.fem.transient)
+            self._level_space(),  # steady: the pressure level's multiplier; time-stepped: the ring
             H1(m, order=1, definedon=m.Boundaries("intruder")),
             NumberSpace(m, definedon=m.Boundaries("intruder")),
             NumberSpace(m, definedon=m.Boundaries("intruder")),  # radial speed: 0, or free in a compress step
@@ -83,7 +86,8 @@ class IntruderProblem:
         if self.material:
             # the disc's own pressure: the ring's constraint force is a jump of the normal
             # stress, which one continuous P1 pressure could not carry
-            spaces += [H1(m, order=1, definedon=m.Materials("intruder")), NumberSpace(m)]  # + its level's multiplier
+            spaces += [H1(m, order=1, definedon=m.Materials("intruder")),
+                       NumberSpace(m, definedon=m.Materials("intruder"))]  # + its level's multiplier
         self.space = FESpace(spaces)
         self.pressure_components = (P_, P_IN) if self.material else (P_,)
         self.steady_only = (LAM_IN,) if self.material else ()  # no unknown of a time step (ngf.fem.transient)
@@ -113,6 +117,23 @@ class IntruderProblem:
         # (state, regularization) at the base stress-ratio cap, if release_cap raised it
         # (ngf.fem.intruder_paths): the next speed walk starts from there
         self.capped = None
+
+    @property
+    def ring_in_volume(self) -> bool:
+        """Whether the ``LAM_P`` scalar is seen by volume integrals: the time-stepped ring
+        (``ring``), or Q1/P0's steady ring level (:func:`ngf.fem.forms.ring_level`)."""
+        return self.ring or self.element.ring_level
+
+    def _level_space(self):
+        """The ``LAM_P`` component: one scalar, on the whole mesh only where volume integrals
+        see it. A NumberSpace on the whole mesh puts its DOF in every element and makes its
+        matrix row and column dense; P2/P1's steady level lives on the outer wall alone, and
+        there the Jacobian assembled 2.6 times faster (coarse paper mesh, one thread:
+        docs/benchmarks.md, "The dense row")."""
+        from ngsolve import NumberSpace
+
+        m = self.mesh
+        return NumberSpace(m) if self.ring_in_volume else NumberSpace(m, definedon=m.Boundaries("outer"))
 
     # --- the law and the forms ------------------------------------------------------------
 

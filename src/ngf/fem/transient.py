@@ -120,6 +120,8 @@ class TimeStepper:
         from ngsolve import GridFunction, Integrate, Parameter
         from ngsolve.comp import IntegrationRuleSpace
 
+        if not getattr(cell, "ring_in_volume", True):  # the ring's lift enters volume integrals
+            raise ValueError("a time-stepped intruder cell needs IntruderProblem(..., ring=True)")
         self.cell, self.control, self.log = cell, control, log
         self.shear, self.bulk = shear_modulus, bulk_modulus
         self.settings = cell.element.solver_settings(settings or cell.run.solver)
