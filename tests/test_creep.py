@@ -346,3 +346,39 @@ def test_where_force_and_speed_walks_both_fail_the_target_is_reached_in_pseudo_t
     assert pb.record.converged and pb.record.final_residual < run.solver.tolerance
     assert pb.force_control.Get() == 1.0 and probes.forces(pb)["multiplier"] == pytest.approx(2.0, rel=1e-10)
     assert probes.intruder_speed(pb) == pytest.approx(v[2.0], rel=1e-6)
+
+
+def test_where_the_force_path_stalls_at_another_amplitude_the_amplitude_is_walked_at_the_force(creep, monkeypatch):
+    """Step 5 of :func:`cold_creep_solve` at ``A`` other than the paper's (``A = 0.9`` on the
+    paper geometry, docs/envelope.md): here the force path at ``A = 1.5`` is made to stall at
+    1.0, so the target 2.0 is solved at ``A = 1.8`` and ``A`` walked to 1.5 at that force.
+    It must be the creep state of the direct path at ``A = 1.5``, at the run's own ``A``: to
+    1e-3, not 1e-6, because the two paths end on two discrete solutions (each with a residual
+    of 1e-14 in the other's form) whose creep speeds differ by 1.3e-4, their fluidity by 7e-5
+    on the intruder's surface where ``mu`` is within 0.01 of ``mu_s`` (measured 2026-12-17,
+    docs/envelope.md "The amplitude at the force")."""
+    from ngf.errors import ConvergenceError
+    from ngf.fem import intruder_paths
+
+    run = intruder_run(L=8.0, force=2.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, material={"A": 1.5}, **SMALL)
+    direct = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
+    cold_creep_solve(direct, 2.0)
+    real_walk = intruder_paths.walk_force
+
+    def stalling_walk(problem, force, *args, **kwargs):
+        if problem.run.material.A == intruder_paths.REFERENCE_AMPLITUDE:
+            return real_walk(problem, force, *args, **kwargs)
+        real_walk(problem, 1.0)
+        raise ConvergenceError("continuation stalled at 1 (target 2): 3 failed steps (made so by the test)", [])
+
+    monkeypatch.setattr(intruder_paths, "walk_force", stalling_walk)
+    messages = []
+    pb = IntruderProblem(run, speed_scale=1e-5, log=messages.append)
+    cold_creep_solve(pb, 2.0)
+    assert any("at A = 1.8 first, then A walked to 1.5" in m for m in messages)
+    assert pb.run.material.A == 1.5 and pb.record.converged and pb.record.final_residual < run.solver.tolerance
+    assert probes.forces(pb)["multiplier"] == pytest.approx(2.0, rel=1e-10)
+    v = probes.intruder_speed(pb)
+    assert v == pytest.approx(probes.intruder_speed(direct), rel=1e-3)
+    _, v_paper = creep
+    assert abs(v / v_paper[2.0] - 1) > 0.1  # A = 1.5 creeps at another speed than A = 1.8: the walk reached it

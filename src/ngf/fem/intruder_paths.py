@@ -159,7 +159,10 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
        from ``F = 0`` each stalled after 6-9 Newton iterations, 1/16 converged in 6); the
        steps before the target to ``solver.path_tolerance`` (:func:`walk_force`).
     5. if that force path stalls (a step below 1/64 of ``first_step``, or
-       ``FORCE_PATH_FAILURES`` failed steps in all) with the intruder already moving along
+       ``FORCE_PATH_FAILURES`` failed steps in all): at an amplitude other than the paper's,
+       the target force at ``A = 1.8`` and then ``A`` walked at that force
+       (:func:`amplitude_at_force`; ``A = 0.9``); failing that, or at ``A = 1.8``, with the
+       intruder already moving along
        the load, the rest of the way by :func:`walk_force_by_speed` from the last converged
        state (speed control in ``log V``, then force control at the target): where ``log V``
        is steep in ``F`` (near or above ``F_c``, or far from the wall) the force steps stall,
@@ -190,6 +193,13 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
     except ConvergenceError as exc:
         last = problem.snapshot()  # the last converged state (follow_path restored it)
         why = exc
+        if amplitude != REFERENCE_AMPLITUDE:
+            try:
+                total.merge(amplitude_at_force(problem, force_over_PaD, exc))
+                return total
+            except ConvergenceError as exc2:
+                why = exc2
+                _restore_keeping_record(problem, last)
         if problem.state.components[SPEED].vec[0] > 0:  # moving along the load: the speed walk can start
             problem.log(f"force path stalled ({exc}); walking the speed to F/(P_a D) = {force_over_PaD:.6g} instead")
             try:
@@ -214,13 +224,56 @@ def pseudo_time_to_force(problem: IntruderProblem, force_over_PaD: float, last: 
     failed walks added nothing to it)."""
     problem.log(f"{why}; the target F/(P_a D) = {force_over_PaD:.6g} in pseudo time "
                 "from the force path's last converged state")
-    record = problem.record
-    problem.restore(*last)
-    problem.record = record
+    _restore_keeping_record(problem, last)
     problem.set_force(force_over_PaD)
     rec = solve_pseudo_transient(problem, label=f"F/(P_a D)={force_over_PaD:.4g} ptc")
     problem.record.merge(rec)
     return rec
+
+
+def _restore_keeping_record(problem: IntruderProblem, last: tuple) -> None:
+    """Back to a :meth:`~IntruderProblem.snapshot`, the work record so far kept."""
+    record = problem.record
+    problem.restore(*last)
+    problem.record = record
+
+
+def amplitude_at_force(problem: IntruderProblem, force_over_PaD: float, why: Exception,
+                       first_step: float = 0.3) -> NewtonRecord:
+    """Step 5 of :func:`cold_creep_solve` at a nonlocal amplitude other than the paper's: the
+    target force at ``A = 1.8`` (:func:`cold_creep_solve` there, its own steps 1-6), then
+    ``A`` walked to the run's at that force in steps of at most ``first_step``, halved on
+    failure, the steps before the run's ``A`` to ``solver.path_tolerance`` and at most
+    ``FORCE_STEP_ITERATIONS`` Newton iterations. Why: at ``A = 0.9`` on the paper geometry
+    the force path stalls at 0.1-0.3 ``P_a D`` with the intruder still carried by a flow
+    whose background fluidity at the intruder is small (the speed walk cannot start, and
+    pseudo time from there to the target failed), while from the paper case at the target
+    force the walk in ``A`` converged: 1.5 and 1.2 in one Newton step each, 0.9 after one
+    halving (docs/envelope.md, "The amplitude at the force"). ``why``: the force path's
+    failure, for the log. On failure the run is back at its own ``A`` and the state is not
+    restored (the caller restores its snapshot)."""
+    from .continuation import follow_path
+
+    run = problem.run
+    amplitude = run.material.A
+    problem.log(f"{why}; the target F/(P_a D) = {force_over_PaD:.6g} at A = {REFERENCE_AMPLITUDE:g} first, "
+                f"then A walked to {amplitude:g} at that force")
+
+    def at(A):
+        _set_amplitude(problem, A)
+        return problem.newton(problem.form()).solve(label=f"A={A:.4g} at F/(P_a D)={force_over_PaD:.4g}")
+
+    try:
+        _set_amplitude(problem, REFERENCE_AMPLITUDE)
+        total = cold_creep_solve(problem, force_over_PaD)
+        rec = follow_path(at, problem.state, REFERENCE_AMPLITUDE, amplitude, first_step, first_step / 64,
+                          log=problem.log, intermediate=lambda: problem.relaxed(run.solver.path_tolerance,
+                                                                                FORCE_STEP_ITERATIONS))
+        problem.record.merge(rec)
+        total.merge(rec)
+    finally:
+        problem.set_run(run)
+    return total
 
 
 def free_intruder_solve(problem: IntruderProblem) -> NewtonRecord:
