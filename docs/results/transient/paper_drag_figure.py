@@ -1,8 +1,9 @@
-"""F against travel for the time-stepped drag on the paper geometry (L/d = 24, coarse, V = 1e-6),
-the steady value and the paper's 2.91 marked. Reads the run's history.csv (or, for a run still
-going, the history rows of its checkpoint) and writes paper-coarse-drag-1e-6.{csv,png} here.
+"""F against travel for a time-stepped drag on the paper geometry (L/d = 24, V = 1e-6), the
+steady value and the paper's 2.91 marked. Reads the run's history.csv (or, for a run still
+going, the history rows of its checkpoint) and writes NAME.{csv,png} here.
 
-    python paper_drag_figure.py RUN_DIR
+    python paper_drag_figure.py RUN_DIR                      # the rigid disc, coarse (paper-coarse-drag-1e-6)
+    python paper_drag_figure.py RUN_DIR --material           # the granular disc, 0.17 d (paper-coarse017-material-drag-1e-6)
 """
 import csv
 import json
@@ -15,7 +16,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-STEADY = 2.455731946  # steady drag at 1e-6, L/d = 24, coarse: docs/results/full/fig_s2a.csv
+CASES = {  # name, steady drag at 1e-6 on the same mesh, the run's label, the title
+    False: ("paper-coarse-drag-1e-6", 2.455731946,  # docs/results/full/fig_s2a.csv
+            "time-stepped from rest (uniform P_a)", "drag, L/d = 24, coarse, V = 1e-6"),
+    True: ("paper-coarse017-material-drag-1e-6", 3.0267921767701225,  # docs/results/route/route.json
+           "granular disc, time-stepped from rest (uniform P_a)", "granular disc, L/d = 24, 0.17 d, V = 1e-6"),
+}
+NAME, STEADY, LABEL, TITLE = CASES["--material" in sys.argv]
 PAPER = 2.91  # the paper's F_c (ngf.studies constants)
 
 run = Path(sys.argv[1])
@@ -27,20 +34,20 @@ else:
     source = "checkpoint.json (the run still going: its rows so far)"
 X = [float(r["travel_over_d"]) for r in rows]
 F = [float(r["force_over_PaD"]) for r in rows]
-with open(HERE / "paper-coarse-drag-1e-6.csv", "w", newline="") as fh:
+with open(HERE / f"{NAME}.csv", "w", newline="") as fh:
     w = csv.writer(fh)
     w.writerow(["travel_over_d", "force_over_PaD", "fluidity_at_intruder", "time"])
     for r in rows:
         w.writerow([r["travel_over_d"], r["force_over_PaD"], r["fluidity_at_intruder"], r["time"]])
 fig, ax = plt.subplots(figsize=(6, 4))
-ax.semilogx(X, F, ".-", label="time-stepped from rest (uniform P_a)")
+ax.semilogx(X, F, ".-", label=LABEL)
 ax.axhline(STEADY, color="k", ls="--", label=f"steady solver {STEADY:.4f}")
 ax.axhline(PAPER, color="r", ls=":", label=f"paper F_c {PAPER}")
 ax.set_xlabel("intruder travel / d")
 ax.set_ylabel("F / (P_a D)")
-ax.set_title("drag, L/d = 24, coarse, V = 1e-6")
+ax.set_title(TITLE)
 ax.legend(fontsize=8)
 ax.grid(alpha=0.3, which="both")
 fig.tight_layout()
-fig.savefig(HERE / "paper-coarse-drag-1e-6.png", dpi=130)
+fig.savefig(HERE / f"{NAME}.png", dpi=130)
 print(f"{len(rows)} rows from {source}; last travel {X[-1]:.3e} d, F {F[-1]:.5f} ({F[-1] / STEADY - 1:+.2%} of steady)")
