@@ -125,17 +125,26 @@ def test_force_at_rest_below_the_critical_force_is_no_flow(reduced):
     assert res["critical_force_over_PaD"] == REDUCED_CRITICAL_FORCE and res["critical_force_source"] == "given"
 
 
-def test_a_background_fluidity_as_small_as_at_L40_still_converges():
+def test_a_background_fluidity_as_small_as_at_L40_still_converges(monkeypatch):
     """``L/d = 40``'s residual floor on the reduced annulus (docs/envelope.md): at ``A = 0.8``,
     ``L = 16`` the 1D background fluidity at the intruder, ``g/W`` 6.3e-5, is the paper
     geometry's at ``L/d = 40`` (6.0e-5). The force path stalls, the speed walk's first solve
     stops at the floor, and the target force is reached in pseudo time from the force path's
-    last state (before: no result, docs/results/envelope/residual-floor/floor_*.log)."""
+    last state (before: no result, docs/results/envelope/residual-floor/floor_*.log). At
+    ``A = 0.8`` step 5 (the amplitude walked at the force, which ``L/d = 40`` at the paper's
+    ``A`` never takes) would come first: it is switched off here, so that this stays the test
+    of step 6 on the floor it was built for."""
     from ngf.api import intruder_run
+    from ngf.errors import ConvergenceError
+    from ngf.fem import intruder_paths
     from ngf.fem import intruder_probes as probes
     from ngf.fem.intruder import IntruderProblem
     from ngf.fem.intruder_paths import cold_creep_solve
 
+    def no_amplitude_walk(problem, force, why, *args, **kwargs):
+        raise ConvergenceError(f"step 5 switched off by the test ({why})", [])
+
+    monkeypatch.setattr(intruder_paths, "amplitude_at_force", no_amplitude_walk)
     messages = []
     run = intruder_run(L=16.0, force=1.784, wall_speed=1e-5, mesh_settings=REDUCED["mesh"], material={"A": 0.8},
                        geometry={k: v for k, v in REDUCED["geometry"].items() if k != "distance"})
