@@ -248,8 +248,10 @@ def amplitude_at_force(problem: IntruderProblem, force_over_PaD: float, why: Exc
     the force path stalls at 0.1-0.3 ``P_a D`` with the intruder still carried by a flow
     whose background fluidity at the intruder is small (the speed walk cannot start, and
     pseudo time from there to the target failed), while from the paper case at the target
-    force the walk in ``A`` converged: 1.5 and 1.2 in one Newton step each, 0.9 after one
-    halving (docs/envelope.md, "The amplitude at the force"). ``why``: the force path's
+    force the walk in ``A`` converged: 1.5 and 1.2 in one Newton step each, 0.9 (at a
+    residual floor first) after the step was halved (docs/envelope.md, eighth session, "The
+    amplitude at the force"); on a reduced case this path and step 6 ended on two discrete
+    states 8.4 % apart in ``V`` (the same section). ``why``: the force path's
     failure, for the log. On failure the run is back at its own ``A`` and the state is not
     restored (the caller restores its snapshot)."""
     from .continuation import follow_path
