@@ -254,25 +254,16 @@ def amplitude_at_force(problem: IntruderProblem, force_over_PaD: float, why: Exc
     states 8.4 % apart in ``V`` (the same section). ``why``: the force path's
     failure, for the log. On failure the run is back at its own ``A`` and the state is not
     restored (the caller restores its snapshot)."""
-    from .continuation import follow_path
-
     run = problem.run
     amplitude = run.material.A
     problem.log(f"{why}; the target F/(P_a D) = {force_over_PaD:.6g} at A = {REFERENCE_AMPLITUDE:g} first, "
                 f"then A walked to {amplitude:g} at that force")
-
-    def at(A):
-        _set_amplitude(problem, A)
-        return problem.newton(problem.form()).solve(label=f"A={A:.4g} at F/(P_a D)={force_over_PaD:.4g}")
-
     try:
         _set_amplitude(problem, REFERENCE_AMPLITUDE)
         total = cold_creep_solve(problem, force_over_PaD)
-        rec = follow_path(at, problem.state, REFERENCE_AMPLITUDE, amplitude, first_step, first_step / 64,
-                          log=problem.log, intermediate=lambda: problem.relaxed(run.solver.path_tolerance,
-                                                                                FORCE_STEP_ITERATIONS))
-        problem.record.merge(rec)
-        total.merge(rec)
+        total.merge(_walk(problem, lambda A: _set_amplitude(problem, A), REFERENCE_AMPLITUDE, amplitude,
+                          first_step, first_step / 64, lambda A: f"A={A:.4g} at F/(P_a D)={force_over_PaD:.4g}",
+                          path_tolerance=run.solver.path_tolerance, path_iterations=FORCE_STEP_ITERATIONS))
     finally:
         problem.set_run(run)
     return total
