@@ -375,10 +375,43 @@ def test_where_the_force_path_stalls_at_another_amplitude_the_amplitude_is_walke
     messages = []
     pb = IntruderProblem(run, speed_scale=1e-5, log=messages.append)
     cold_creep_solve(pb, 2.0)
-    assert any("at A = 1.8 first, then A walked to 1.5" in m for m in messages)
+    assert any("then A walked to the run's (A = 1.5, wall speed 1e-05)" in m for m in messages)
     assert pb.run.material.A == 1.5 and pb.record.converged and pb.record.final_residual < run.solver.tolerance
     assert probes.forces(pb)["multiplier"] == pytest.approx(2.0, rel=1e-10)
     v = probes.intruder_speed(pb)
     assert v == pytest.approx(probes.intruder_speed(direct), rel=1e-3)
     _, v_paper = creep
     assert abs(v / v_paper[2.0] - 1) > 0.1  # A = 1.5 creeps at another speed than A = 1.8: the walk reached it
+
+
+def test_where_the_force_path_stalls_at_another_wall_speed_the_wall_speed_is_walked_at_the_force(monkeypatch):
+    """Step 5 of :func:`cold_creep_solve` at a wall speed other than the paper's 1e-5 (wall
+    speed 1e-7 on the paper geometry: the force path fails its first step, docs/envelope.md):
+    here the force path at 1e-6 is made to stall at 1.0, so the target 2.0 is solved at 1e-5
+    and the wall speed walked down to 1e-6 at that force. It must be the creep state of the
+    direct path at 1e-6, at the run's own wall speed and speed scale (to 1e-3: two paths can
+    end on two discrete states, the amplitude test above)."""
+    from ngf.errors import ConvergenceError
+    from ngf.fem import intruder_paths
+
+    run = intruder_run(L=8.0, force=2.0, wall_speed=1e-6, mesh_settings=SMALL_MESH, **SMALL)
+    direct = IntruderProblem(run, speed_scale=1e-6, log=lambda m: None)
+    cold_creep_solve(direct, 2.0)
+    real_walk = intruder_paths.walk_force
+
+    def stalling_walk(problem, force, *args, **kwargs):
+        if problem.run.wall_speed == intruder_paths.REFERENCE_WALL_SPEED:
+            return real_walk(problem, force, *args, **kwargs)
+        real_walk(problem, 1.0)
+        raise ConvergenceError("continuation stalled at 1 (target 2): 3 failed steps (made so by the test)", [])
+
+    monkeypatch.setattr(intruder_paths, "walk_force", stalling_walk)
+    messages = []
+    pb = IntruderProblem(run, speed_scale=1e-6, log=messages.append)
+    cold_creep_solve(pb, 2.0)
+    assert any("then the wall speed walked to the run's (A = 1.8, wall speed 1e-06)" in m for m in messages)
+    assert not any("pseudo time" in m or "walking the speed" in m for m in messages)  # step 5 did it
+    assert pb.run.wall_speed == 1e-6 and pb.speed_scale == 1e-6
+    assert pb.record.converged and pb.record.final_residual < run.solver.tolerance
+    assert probes.forces(pb)["multiplier"] == pytest.approx(2.0, rel=1e-10)
+    assert probes.intruder_speed(pb) == pytest.approx(probes.intruder_speed(direct), rel=1e-3)

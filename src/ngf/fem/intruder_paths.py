@@ -140,6 +140,7 @@ FORCE_PATH_FAILURES = 3
 # after 28-30: at 12 they fail sooner and the failure budget hands over to the speed walk.
 FORCE_STEP_ITERATIONS = 12
 REFERENCE_AMPLITUDE = 1.8  # the paper's A, at which the creep start is verified
+REFERENCE_WALL_SPEED = 1e-5  # the paper's Omega R_i (sqrt(P_a/rho_s)), at which the creep path is verified
 
 
 def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step: float = 0.5) -> NewtonRecord:
@@ -159,10 +160,10 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
        from ``F = 0`` each stalled after 6-9 Newton iterations, 1/16 converged in 6); the
        steps before the target to ``solver.path_tolerance`` (:func:`walk_force`).
     5. if that force path stalls (a step below 1/64 of ``first_step``, or
-       ``FORCE_PATH_FAILURES`` failed steps in all): at an amplitude other than the paper's,
-       the target force at ``A = 1.8`` and then ``A`` walked at that force
-       (:func:`amplitude_at_force`; ``A = 0.9``); failing that, or at ``A = 1.8``, with the
-       intruder already moving along
+       ``FORCE_PATH_FAILURES`` failed steps in all): at an amplitude or wall speed other than
+       the paper's, the target force at ``A = 1.8`` and wall speed 1e-5, then ``A`` and the
+       wall speed walked at that force (:func:`reference_at_force`; ``A = 0.9``, wall speed
+       1e-7); failing that, or in the paper's case, with the intruder already moving along
        the load, the rest of the way by :func:`walk_force_by_speed` from the last converged
        state (speed control in ``log V``, then force control at the target): where ``log V``
        is steep in ``F`` (near or above ``F_c``, or far from the wall) the force steps stall,
@@ -193,9 +194,9 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
     except ConvergenceError as exc:
         last = problem.snapshot()  # the last converged state (follow_path restored it)
         why = exc
-        if amplitude != REFERENCE_AMPLITUDE:
+        if amplitude != REFERENCE_AMPLITUDE or problem.run.wall_speed != REFERENCE_WALL_SPEED:
             try:
-                total.merge(amplitude_at_force(problem, force_over_PaD, exc))
+                total.merge(reference_at_force(problem, force_over_PaD, exc))
                 return total
             except ConvergenceError as exc2:
                 why = exc2
@@ -238,34 +239,49 @@ def _restore_keeping_record(problem: IntruderProblem, last: tuple) -> None:
     problem.record = record
 
 
-def amplitude_at_force(problem: IntruderProblem, force_over_PaD: float, why: Exception,
-                       first_step: float = 0.3) -> NewtonRecord:
-    """Step 5 of :func:`cold_creep_solve` at a nonlocal amplitude other than the paper's: the
-    target force at ``A = 1.8`` (:func:`cold_creep_solve` there, its own steps 1-6), then
-    ``A`` walked to the run's at that force in steps of at most ``first_step``, halved on
-    failure, the steps before the run's ``A`` to ``solver.path_tolerance`` and at most
-    ``FORCE_STEP_ITERATIONS`` Newton iterations. Why: at ``A = 0.9`` on the paper geometry
-    the force path stalls at 0.1-0.3 ``P_a D`` with the intruder still carried by a flow
-    whose background fluidity at the intruder is small (the speed walk cannot start, and
-    pseudo time from there to the target failed), while from the paper case at the target
-    force the walk in ``A`` converged: 1.5 and 1.2 in one Newton step each, 0.9 (at a
-    residual floor first) after the step was halved (docs/envelope.md, eighth session, "The
-    amplitude at the force"); on a reduced case this path and step 6 ended on two discrete
-    states 8.4 % apart in ``V`` (the same section). ``why``: the force path's
-    failure, for the log. On failure the run is back at its own ``A`` and the state is not
-    restored (the caller restores its snapshot)."""
+def reference_at_force(problem: IntruderProblem, force_over_PaD: float, why: Exception,
+                       amplitude_step: float = 0.3, decades_per_step: float = 0.5) -> NewtonRecord:
+    """Step 5 of :func:`cold_creep_solve` for a run off the paper's case in ``A`` or the wall
+    speed: the target force at the paper's ``A = 1.8`` and wall speed 1e-5
+    (:func:`cold_creep_solve` there, its own steps 1-6), then, at that force, ``A`` walked to
+    the run's in steps of at most ``amplitude_step`` and the wall speed in steps of at most
+    ``decades_per_step`` decades, each halved on failure, the steps before the run's values to
+    ``solver.path_tolerance`` and at most ``FORCE_STEP_ITERATIONS`` Newton iterations.
+
+    Why: where the force path stalls (docs/envelope.md), the cause is the path, not the state.
+    At ``A = 0.9`` on the paper geometry the force path stalls at 0.06-0.3 ``P_a D`` with the
+    intruder still carried by a flow of small background fluidity (the speed walk cannot
+    start, pseudo time from there failed), while from the paper case at the target force the
+    walk in ``A`` converged ("The amplitude at the force"); at wall speed 1e-7 the force path
+    fails its first step (the local source's ``1/W`` makes it 100 times stiffer), pseudo time
+    took 120 factorizations, the wall speed walked at the force 45, to the same state within
+    1.5e-9 ("Wall speed 1e-7"). On a reduced case the ``A`` walk and step 6 ended on two
+    discrete states 8.4 % apart in ``V`` ("Two paths, two steady states"). ``why``: the force
+    path's failure, for the log. On failure the run is back at its own ``A`` and wall speed,
+    the state not restored (the caller restores its snapshot)."""
     run = problem.run
-    amplitude = run.material.A
-    problem.log(f"{why}; the target F/(P_a D) = {force_over_PaD:.6g} at A = {REFERENCE_AMPLITUDE:g} first, "
-                f"then A walked to {amplitude:g} at that force")
+    amplitude, wall_speed = run.material.A, run.wall_speed
+    walks = [name for name, off in (("A", amplitude != REFERENCE_AMPLITUDE),
+                                    ("the wall speed", wall_speed != REFERENCE_WALL_SPEED)) if off]
+    problem.log(f"{why}; the target F/(P_a D) = {force_over_PaD:.6g} at the paper's A = {REFERENCE_AMPLITUDE:g}, "
+                f"wall speed {REFERENCE_WALL_SPEED:g} first, then {' and '.join(walks)} walked to the run's "
+                f"(A = {amplitude:g}, wall speed {wall_speed:g}) at that force")
+    at_force = f"at F/(P_a D)={force_over_PaD:.4g}"
+    relaxed = {"path_tolerance": run.solver.path_tolerance, "path_iterations": FORCE_STEP_ITERATIONS}
     try:
         _set_amplitude(problem, REFERENCE_AMPLITUDE)
+        _set_wall_speed(problem, REFERENCE_WALL_SPEED)
         total = cold_creep_solve(problem, force_over_PaD)
-        total.merge(_walk(problem, lambda A: _set_amplitude(problem, A), REFERENCE_AMPLITUDE, amplitude,
-                          first_step, first_step / 64, lambda A: f"A={A:.4g} at F/(P_a D)={force_over_PaD:.4g}",
-                          path_tolerance=run.solver.path_tolerance, path_iterations=FORCE_STEP_ITERATIONS))
+        if amplitude != REFERENCE_AMPLITUDE:
+            total.merge(_walk(problem, lambda A: _set_amplitude(problem, A), REFERENCE_AMPLITUDE, amplitude,
+                              amplitude_step, amplitude_step / 64, lambda A: f"A={A:.4g} {at_force}", **relaxed))
+        if wall_speed != REFERENCE_WALL_SPEED:
+            total.merge(_walk(problem, lambda e: _set_wall_speed(problem, 10.0**e), np.log10(REFERENCE_WALL_SPEED),
+                              np.log10(wall_speed), decades_per_step, 1 / 64,
+                              lambda e: f"W={10.0**e:.3g} {at_force}", **relaxed))
     finally:
         problem.set_run(run)
+        problem.set_scale(wall_speed)
     return total
 
 
@@ -302,6 +318,13 @@ def amplitude_path(problem: IntruderProblem, amplitude: float, first_step: float
 def _set_amplitude(problem: IntruderProblem, amplitude: float) -> None:
     material = problem.run.material.model_copy(update={"A": amplitude})
     problem.set_run(problem.run.model_copy(update={"material": material}))
+
+
+def _set_wall_speed(problem: IntruderProblem, wall_speed: float) -> None:
+    """The wall speed ``W`` and with it the speed scale ``S = W`` of a creep run (the scaled
+    fields stay: the predictor)."""
+    problem.run = problem.run.model_copy(update={"wall_speed": wall_speed})
+    problem.set_scale(wall_speed)
 
 
 def release_cap(problem: IntruderProblem, growth: float = 1.25, largest: float = 5.0) -> NewtonRecord:
@@ -442,14 +465,8 @@ def walk_force_by_speed(problem: IntruderProblem, force_over_PaD: float, decades
 def walk_wall_speed(problem: IntruderProblem, wall_speed: float, max_decades_per_step: float = 0.5) -> NewtonRecord:
     """Creep at fixed force: continue a converged state to the wall speed ``wall_speed`` in
     ``log10 W`` (scale ``S = W``; the scaled fields of the last state are the predictor)."""
-
-    def set_wall_speed(log_w):
-        w = 10.0**log_w
-        problem.run = problem.run.model_copy(update={"wall_speed": w})
-        problem.set_scale(w)
-
-    return _walk(problem, set_wall_speed, np.log10(problem.run.wall_speed), np.log10(wall_speed),
-                 max_decades_per_step, 1 / 64, lambda e: f"W={10.0**e:.3g}")
+    return _walk(problem, lambda e: _set_wall_speed(problem, 10.0**e), np.log10(problem.run.wall_speed),
+                 np.log10(wall_speed), max_decades_per_step, 1 / 64, lambda e: f"W={10.0**e:.3g}")
 
 
 
