@@ -25,6 +25,7 @@ CREEP_RATIO = 0.75  # F/F_c of the `creep` case
 WARM_RATIO = 0.85  # F/F_c of `creep-warm`: the next step of the quick-mode force ladder
 WALL_SPEED = 1e-5  # Omega R_i sqrt(rho_s/P_a) of `annular`, `creep`, `creep-warm`
 DRAG_SPEED = 1e-7  # V sqrt(rho_s/P_a) of `drag`
+DRAG_COLD_SPEED = 1e-2  # of `drag-cold`: the speed of the chain's cold solve
 L_OVER_D = 24.0
 REUSE_PATTERN = True  # SolverSettings.reuse_pattern of every case (run.py --no-reuse-pattern)
 SOLVER_OVERRIDES: dict = {}  # further [solver] settings of every case (run.py --solver-set KEY=VALUE)
@@ -130,6 +131,16 @@ def drag(mesh: str = "default", linear_solver: str = "auto", quiet: bool = False
     run = intruder_run(L=L_OVER_D, speed=DRAG_SPEED, wall_speed=0.0, mesh=mesh,
                        solver=solver(linear_solver))
     return [_steady_drag(run, "drag", mesh, linear_solver, quiet)]
+
+
+def drag_cold(mesh: str = "default", linear_solver: str = "auto", quiet: bool = False) -> list[dict]:
+    """The first point of the `drag` chain alone: the cold drag solve at V sqrt(rho_s/P_a) =
+    1e-2, L/d = 24, wall at rest (``intruder_paths.cold_drag_solve``: Stokes start, the
+    pressure coupling, the fluidity floor 1e-3 -> 1e-4, the stress-ratio cap released)."""
+    from ngf.api import intruder_run
+
+    run = intruder_run(L=L_OVER_D, speed=DRAG_COLD_SPEED, wall_speed=0.0, mesh=mesh, solver=solver(linear_solver))
+    return [_steady_drag(run, "drag-cold", mesh, linear_solver, quiet)]
 
 
 def _steady_drag(run, case: str, mesh: str, linear_solver: str, quiet: bool) -> dict:
@@ -248,9 +259,9 @@ def transient_drag(mesh: str = "default", linear_solver: str = "auto", quiet: bo
 
 
 CASES = {"annular": annular, "drag": drag, "creep": creep, "creep-warm": creep_warm, "tiny": tiny,
-         "transient-drag": transient_drag}
+         "transient-drag": transient_drag, "drag-cold": drag_cold}
 PUBLIC = ("annular", "drag", "creep", "creep-warm")  # the default set; `tiny` is for the tests
-EXTRA = ("transient-drag",)  # run when named: it solves the case twice (time-stepped and steady)
+EXTRA = ("transient-drag", "drag-cold")  # run when named (transient-drag solves its case twice)
 
 
 def environment() -> dict:

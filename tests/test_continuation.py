@@ -96,3 +96,42 @@ def test_a_crawling_path_stalls_after_its_failure_budget():
     with pytest.raises(ConvergenceError, match=r"stalled at 0\.\d+ \(target 1\): 3 failed steps"):
         run(3)
     assert len(failed) == 3 and converged[-1] < 1.0
+
+
+def test_a_stress_ratio_cap_that_failed_is_not_tried_again(monkeypatch):
+    """``release_cap`` raises the cap in steps that shrink on failure; a cap that failed is
+    never tried again (the paper geometry at ``V = 1e-2`` retried 0.938 after 0.839, 4 Newton
+    steps lost): the next trial is at most halfway to the lowest failed cap. Here every cap
+    above 0.85 fails and the cap always binds."""
+    from ngf.config import Regularization
+    from ngf.fem import intruder_paths
+
+    tried = []
+
+    class _Problem:
+        state = _State()
+        regularization = Regularization(stress_ratio_cap=0.75)
+        capped = None
+        log = staticmethod(lambda m: None)
+
+        def form(self):
+            return None
+
+        def newton(self, form):
+            cap = self.regularization.stress_ratio_cap
+
+            class _Newton:
+                def solve(self, label=""):
+                    tried.append(round(cap, 4))
+                    if cap > 0.85:
+                        raise ConvergenceError("too far", [])
+                    return NewtonRecord()
+
+            return _Newton()
+
+    monkeypatch.setattr(intruder_paths.probes, "cap_active", lambda problem: True)
+    problem = _Problem()
+    intruder_paths.release_cap(problem)
+    assert tried == [0.9375, 0.8385, 0.888, 0.8633]  # 0.75 x 1.25, x 1.118, then halfway to the failures
+    assert len(set(tried)) == len(tried)
+    assert problem.regularization.stress_ratio_cap == pytest.approx(0.8385, abs=1e-4)

@@ -33,11 +33,7 @@ def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
        pseudo-transient continuation on the fluidity, then Newton;
     4. ``beta`` walked from 0 to 1 (the model) with step control;
     5. if the run asks for a fluidity floor below 1e-3 (relative), the floor is walked down
-       in ``log10`` with step control (a cold solve at 1e-4 fails in its first steps), each
-       step Newton, else pseudo-transient continuation from the last floor's state (the rigid
-       disc at 0.075 d: plain Newton stalled at ``g_min`` 2.7e-4 with residuals stuck at
-       1e-5-1e-6, also with UMFPACK; with the fallback the walk reached 1e-4,
-       docs/results/cold-start/floor_walk_diag_0.075.txt).
+       in ``log10`` (:func:`floor_walk`; a cold solve at 1e-4 fails in its first steps).
 
     Without step 3 the Newton iterates drive the pressure behind the intruder through zero
     (the Newtonian-like pressure field of a start is far from the frictional one) and the
@@ -52,8 +48,6 @@ def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
     (docs/results/q1/README.md, ``start=stokes``; docs/results/cold-start/README.md). The step
     is always on: measured, it never cost more than it saved on the reduced cases.
     """
-    from .continuation import follow_path
-
     target = problem.run.regularization
     cold = min(max(target.fluidity_floor, COLD_FLUIDITY_FLOOR), 1e-2)
     problem.regularization = target.model_copy(update={"fluidity_floor": cold})
@@ -62,17 +56,35 @@ def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
     total = frozen_stokes_start(problem)
     total.merge(pressure_coupling_path(problem))
     if target.fluidity_floor < cold:
-
-        def floor_at(log_floor):
-            problem.regularization = target.model_copy(update={"fluidity_floor": 10.0**log_floor})
-            return newton_else_pseudo_transient(problem, f"g_min={10.0**log_floor:.2g}")
-
-        total.merge(follow_path(floor_at, problem.state, np.log10(cold), np.log10(target.fluidity_floor),
-                                first_step=1.0, min_step=1 / 16, log=problem.log))
+        total.merge(floor_walk(problem, cold, target))
     problem.regularization = target
     total.merge(release_cap(problem))
     problem.record.merge(total)
     return total
+
+
+def floor_walk(problem: IntruderProblem, start: float, regularization) -> NewtonRecord:
+    """Step 5 of :func:`cold_drag_solve`: the relative fluidity floor from ``start`` down to
+    ``regularization.fluidity_floor`` in ``log10`` with step control, each step Newton, else
+    pseudo-transient continuation from the last floor's state
+    (:func:`newton_else_pseudo_transient`).
+
+    Why pseudo time at the first failure: on the rigid disc at 0.075 d plain Newton stalled at
+    ``g_min`` 2.7e-4 with residuals stuck at 1e-5-1e-6, also with UMFPACK, and pseudo time
+    reached 1e-4 (docs/results/cold-start/floor_walk_diag_0.075.txt). Newton in halving steps
+    first (two failures allowed) was measured and not kept: on the paper geometry at 1e-2 and
+    on the reduced cell, 1e-3 -> 10^-3.5 converged by Newton but every step to 1e-4 failed at
+    its first iteration (non-positive pressure in the wake), and pseudo time from 10^-3.5 cost
+    as much as from 1e-3: 46 against 44 and 62 against 58 Newton steps (docs/benchmarks.md,
+    "The cold drag path")."""
+    from .continuation import follow_path
+
+    def floor_at(log_floor):
+        problem.regularization = regularization.model_copy(update={"fluidity_floor": 10.0**log_floor})
+        return newton_else_pseudo_transient(problem, f"g_min={10.0**log_floor:.2g}")
+
+    return follow_path(floor_at, problem.state, np.log10(start), np.log10(regularization.fluidity_floor),
+                       first_step=1.0, min_step=1 / 16, log=problem.log)
 
 
 def frozen_stokes_start(problem: IntruderProblem, fluidity=None, label: str = "stokes start (frozen fluidity)"
@@ -92,7 +104,9 @@ def frozen_stokes_start(problem: IntruderProblem, fluidity=None, label: str = "s
 
 def pressure_coupling_path(problem: IntruderProblem) -> NewtonRecord:
     """From a start, Newton at pressure coupling ``beta = 0`` (pseudo-transient
-    continuation if that fails), then ``beta`` walked to 1 (the model) with step control."""
+    continuation if that fails), then ``beta`` walked to 1 (the model) with step control,
+    the couplings before 1 solved to ``solver.path_tolerance`` (their states only start the
+    next step)."""
     from .continuation import follow_path
 
     problem.pressure_coupling.Set(0.0)
@@ -102,7 +116,8 @@ def pressure_coupling_path(problem: IntruderProblem) -> NewtonRecord:
         problem.pressure_coupling.Set(beta)
         return problem.newton(problem.form()).solve(label=f"beta={beta:.3f}")
 
-    total.merge(follow_path(at, problem.state, 0.0, 1.0, first_step=0.25, min_step=1 / 512, log=problem.log))
+    total.merge(follow_path(at, problem.state, 0.0, 1.0, first_step=0.25, min_step=1 / 512, log=problem.log,
+                            intermediate=lambda: problem.relaxed(problem.run.solver.path_tolerance)))
     return total
 
 
@@ -335,16 +350,20 @@ def release_cap(problem: IntruderProblem, growth: float = 1.25, largest: float =
     ``mu`` in the low-pressure wake) is re-solved with the cap raised, in steps that shrink
     on failure. If it cannot be released, the last converged state is kept and results
     report ``stress_ratio_cap_active = true``: such a state is a solution of the capped
-    model, not of the NGF model, and is labelled so.
+    model, not of the NGF model, and is labelled so. A cap that failed is not tried again
+    (the paper geometry at ``V = 1e-2``: 0.938 failed, 0.839 converged, and ``0.839 x 1.118``
+    was 0.938 again, 4 Newton steps lost); the next trial is at most halfway to it.
     """
     total, saved = NewtonRecord(), problem.state.vec.CreateVector()
     active = probes.cap_active(problem)
     if active:  # continuation goes on from this state (restore_capped)
         problem.capped = (problem.state.vec.CreateVector(), problem.regularization)
         problem.capped[0].data = problem.state.vec
+    failed = np.inf  # the lowest cap that failed: never tried again (halfway to it at most)
     while active and growth > 1.02:
-        cap = problem.regularization.stress_ratio_cap * growth
-        if cap > largest:
+        current = problem.regularization.stress_ratio_cap
+        cap = min(current * growth, (current + failed) / 2)
+        if cap > largest or cap < 1.02 * current:
             break
         previous = problem.regularization
         saved.data = problem.state.vec
@@ -355,7 +374,7 @@ def release_cap(problem: IntruderProblem, growth: float = 1.25, largest: float =
             problem.log(f"raising the stress-ratio cap to {cap:.3g} failed ({exc})")
             problem.state.vec.data = saved
             problem.regularization = previous
-            growth = np.sqrt(growth)
+            growth, failed = np.sqrt(growth), cap
         active = probes.cap_active(problem)
     return total
 
