@@ -348,6 +348,29 @@ def test_where_force_and_speed_walks_both_fail_the_target_is_reached_in_pseudo_t
     assert probes.intruder_speed(pb) == pytest.approx(v[2.0], rel=1e-6)
 
 
+def _stalled_off_the_paper_case(monkeypatch, run):
+    """``cold_creep_solve(run)`` with the force path made to stall at 1.0 wherever the run is
+    not at the paper's ``A`` and wall speed (step 5 solves there): the problem and its log."""
+    from ngf.errors import ConvergenceError
+    from ngf.fem import intruder_paths
+
+    real_walk = intruder_paths.walk_force
+
+    def stalling_walk(problem, force, *args, **kwargs):
+        paper = (problem.run.material.A == intruder_paths.REFERENCE_AMPLITUDE
+                 and problem.run.wall_speed == intruder_paths.REFERENCE_WALL_SPEED)
+        if paper:
+            return real_walk(problem, force, *args, **kwargs)
+        real_walk(problem, 1.0)
+        raise ConvergenceError("continuation stalled at 1 (target 2): 3 failed steps (made so by the test)", [])
+
+    monkeypatch.setattr(intruder_paths, "walk_force", stalling_walk)
+    messages = []
+    pb = IntruderProblem(run, speed_scale=run.wall_speed, log=messages.append)
+    cold_creep_solve(pb, run.force)
+    return pb, messages
+
+
 def test_where_the_force_path_stalls_at_another_amplitude_the_amplitude_is_walked_at_the_force(creep, monkeypatch):
     """Step 5 of :func:`cold_creep_solve` at ``A`` other than the paper's (``A = 0.9`` on the
     paper geometry, docs/envelope.md): here the force path at ``A = 1.5`` is made to stall at
@@ -357,24 +380,10 @@ def test_where_the_force_path_stalls_at_another_amplitude_the_amplitude_is_walke
     of 1e-14 in the other's form) whose creep speeds differ by 1.3e-4, their fluidity by 7e-5
     on the intruder's surface where ``mu`` is within 0.01 of ``mu_s`` (measured 2026-12-17,
     docs/envelope.md "The amplitude at the force")."""
-    from ngf.errors import ConvergenceError
-    from ngf.fem import intruder_paths
-
     run = intruder_run(L=8.0, force=2.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, material={"A": 1.5}, **SMALL)
     direct = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
     cold_creep_solve(direct, 2.0)
-    real_walk = intruder_paths.walk_force
-
-    def stalling_walk(problem, force, *args, **kwargs):
-        if problem.run.material.A == intruder_paths.REFERENCE_AMPLITUDE:
-            return real_walk(problem, force, *args, **kwargs)
-        real_walk(problem, 1.0)
-        raise ConvergenceError("continuation stalled at 1 (target 2): 3 failed steps (made so by the test)", [])
-
-    monkeypatch.setattr(intruder_paths, "walk_force", stalling_walk)
-    messages = []
-    pb = IntruderProblem(run, speed_scale=1e-5, log=messages.append)
-    cold_creep_solve(pb, 2.0)
+    pb, messages = _stalled_off_the_paper_case(monkeypatch, run)
     assert any("then A walked to the run's (A = 1.5, wall speed 1e-05)" in m for m in messages)
     assert pb.run.material.A == 1.5 and pb.record.converged and pb.record.final_residual < run.solver.tolerance
     assert probes.forces(pb)["multiplier"] == pytest.approx(2.0, rel=1e-10)
@@ -391,24 +400,10 @@ def test_where_the_force_path_stalls_at_another_wall_speed_the_wall_speed_is_wal
     and the wall speed walked down to 1e-6 at that force. It must be the creep state of the
     direct path at 1e-6, at the run's own wall speed and speed scale (to 1e-3: two paths can
     end on two discrete states, the amplitude test above)."""
-    from ngf.errors import ConvergenceError
-    from ngf.fem import intruder_paths
-
     run = intruder_run(L=8.0, force=2.0, wall_speed=1e-6, mesh_settings=SMALL_MESH, **SMALL)
     direct = IntruderProblem(run, speed_scale=1e-6, log=lambda m: None)
     cold_creep_solve(direct, 2.0)
-    real_walk = intruder_paths.walk_force
-
-    def stalling_walk(problem, force, *args, **kwargs):
-        if problem.run.wall_speed == intruder_paths.REFERENCE_WALL_SPEED:
-            return real_walk(problem, force, *args, **kwargs)
-        real_walk(problem, 1.0)
-        raise ConvergenceError("continuation stalled at 1 (target 2): 3 failed steps (made so by the test)", [])
-
-    monkeypatch.setattr(intruder_paths, "walk_force", stalling_walk)
-    messages = []
-    pb = IntruderProblem(run, speed_scale=1e-6, log=messages.append)
-    cold_creep_solve(pb, 2.0)
+    pb, messages = _stalled_off_the_paper_case(monkeypatch, run)
     assert any("then the wall speed walked to the run's (A = 1.8, wall speed 1e-06)" in m for m in messages)
     assert not any("pseudo time" in m or "walking the speed" in m for m in messages)  # step 5 did it
     assert pb.run.wall_speed == 1e-6 and pb.speed_scale == 1e-6
