@@ -3,9 +3,9 @@ price of a GMRES iteration on the last factorization (``solver.krylov``).
 
     PYTHONPATH=src python benchmarks/linear_solve_cost.py [--mesh coarse|default] [--solver pardiso|umfpack]
 
-The creep case's Jacobian (the paper geometry, L/d = 24, at the force-free creep start after
-one Newton step), factorized once; then ``repeat`` solves ``inv * r``, ``matrix * x``
-products, and the same solve through ``inv.Mult``. Prints seconds of each, one thread.
+The creep case's Jacobian (the paper geometry, L/d = 24, at the converged force-free
+intruder), assembled and factorized once; then ``repeat`` solves ``inv * r`` and products
+``matrix * x``. Prints seconds of each, one thread.
 """
 from __future__ import annotations
 

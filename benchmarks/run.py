@@ -10,10 +10,10 @@ Cases (``benchmarks/cases.py``): ``annular`` (2D, wall speed 1e-5), ``drag`` (L/
 V sqrt(rho_s/P_a) = 1e-7, Omega = 0, from cold), ``creep`` (L/d = 24, F = 0.75 F_c, wall
 speed 1e-5, cold from the annular state), ``creep-warm`` (the next force step, 0.85 F_c,
 warm from the creep state; it runs ``creep`` as its set-up and reports it too, so asking for
-both costs one creep solve). No case given: all four. Named only: ``drag-cold`` (the `drag` chain's cold solve at 1e-2 alone) and
-``transient-drag`` (L/d = 24,
-V = 1e-6, the time-stepped route from rest to a steady force, then the steady drag solve of
-the same case, two records side by side).
+both costs one creep solve). No case given: all four. Named only: ``drag-cold`` (the `drag`
+chain's cold solve at 1e-2 alone) and ``transient-drag`` (L/d = 24, V = 1e-6, the
+time-stepped route from rest to a steady force, then the steady drag solve of the same case,
+two records side by side).
 
 Each case runs in a fresh Python process, so that its peak resident memory
 (``ru_maxrss``) is its own. For each case the report gives DOFs, elements, Newton iterations,

@@ -357,9 +357,7 @@ def _stalled_off_the_paper_case(monkeypatch, run):
     real_walk = intruder_paths.walk_force
 
     def stalling_walk(problem, force, *args, **kwargs):
-        paper = (problem.run.material.A == intruder_paths.REFERENCE_AMPLITUDE
-                 and problem.run.wall_speed == intruder_paths.REFERENCE_WALL_SPEED)
-        if paper:
+        if not any(intruder_paths.off_reference(problem.run)):
             return real_walk(problem, force, *args, **kwargs)
         real_walk(problem, 1.0)
         raise ConvergenceError("continuation stalled at 1 (target 2): 3 failed steps (made so by the test)", [])

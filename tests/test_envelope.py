@@ -141,10 +141,10 @@ def test_a_background_fluidity_as_small_as_at_L40_still_converges(monkeypatch):
     from ngf.fem.intruder import IntruderProblem
     from ngf.fem.intruder_paths import cold_creep_solve
 
-    def no_amplitude_walk(problem, force, why, *args, **kwargs):
+    def no_step5(problem, force, why, *args, **kwargs):
         raise ConvergenceError(f"step 5 switched off by the test ({why})", [])
 
-    monkeypatch.setattr(intruder_paths, "reference_at_force", no_amplitude_walk)
+    monkeypatch.setattr(intruder_paths, "reference_at_force", no_step5)
     messages = []
     run = intruder_run(L=16.0, force=1.784, wall_speed=1e-5, mesh_settings=REDUCED["mesh"], material={"A": 0.8},
                        geometry={k: v for k, v in REDUCED["geometry"].items() if k != "distance"})

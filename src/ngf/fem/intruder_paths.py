@@ -158,6 +158,12 @@ REFERENCE_AMPLITUDE = 1.8  # the paper's A, at which the creep start is verified
 REFERENCE_WALL_SPEED = 1e-5  # the paper's Omega R_i (sqrt(P_a/rho_s)), at which the creep path is verified
 
 
+def off_reference(run) -> tuple[bool, bool]:
+    """Whether the run's ``A`` and its wall speed differ from the paper's (step 5 of
+    :func:`cold_creep_solve` walks those from the paper's case)."""
+    return run.material.A != REFERENCE_AMPLITUDE, run.wall_speed != REFERENCE_WALL_SPEED
+
+
 def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step: float = 0.5) -> NewtonRecord:
     """Creep (``Omega > 0``, force control) from the intruder-free state: the designed path.
 
@@ -209,7 +215,7 @@ def cold_creep_solve(problem: IntruderProblem, force_over_PaD: float, first_step
     except ConvergenceError as exc:
         last = problem.snapshot()  # the last converged state (follow_path restored it)
         why = exc
-        if amplitude != REFERENCE_AMPLITUDE or problem.run.wall_speed != REFERENCE_WALL_SPEED:
+        if any(off_reference(problem.run)):
             try:
                 total.merge(reference_at_force(problem, force_over_PaD, exc))
                 return total
@@ -276,24 +282,26 @@ def reference_at_force(problem: IntruderProblem, force_over_PaD: float, why: Exc
     the state not restored (the caller restores its snapshot)."""
     run = problem.run
     amplitude, wall_speed = run.material.A, run.wall_speed
-    walks = [name for name, off in (("A", amplitude != REFERENCE_AMPLITUDE),
-                                    ("the wall speed", wall_speed != REFERENCE_WALL_SPEED)) if off]
-    problem.log(f"{why}; the target F/(P_a D) = {force_over_PaD:.6g} at the paper's A = {REFERENCE_AMPLITUDE:g}, "
-                f"wall speed {REFERENCE_WALL_SPEED:g} first, then {' and '.join(walks)} walked to the run's "
-                f"(A = {amplitude:g}, wall speed {wall_speed:g}) at that force")
     at_force = f"at F/(P_a D)={force_over_PaD:.4g}"
     relaxed = {"path_tolerance": run.solver.path_tolerance, "path_iterations": FORCE_STEP_ITERATIONS}
+    walks = {  # name: the walk from the paper's value to the run's, in this order
+        "A": lambda: _walk(problem, lambda A: _set_amplitude(problem, A), REFERENCE_AMPLITUDE, amplitude,
+                           amplitude_step, amplitude_step / 64, lambda A: f"A={A:.4g} {at_force}", **relaxed),
+        "the wall speed": lambda: _walk(problem, lambda e: _set_wall_speed(problem, 10.0**e),
+                                        np.log10(REFERENCE_WALL_SPEED), np.log10(wall_speed), decades_per_step,
+                                        1 / 64, lambda e: f"W={10.0**e:.3g} {at_force}", **relaxed),
+    }
+    off = dict(zip(walks, off_reference(run)))
+    problem.log(f"{why}; the target F/(P_a D) = {force_over_PaD:.6g} at the paper's A = {REFERENCE_AMPLITUDE:g}, "
+                f"wall speed {REFERENCE_WALL_SPEED:g} first, then {' and '.join(n for n in walks if off[n])} walked "
+                f"to the run's (A = {amplitude:g}, wall speed {wall_speed:g}) at that force")
     try:
         _set_amplitude(problem, REFERENCE_AMPLITUDE)
         _set_wall_speed(problem, REFERENCE_WALL_SPEED)
         total = cold_creep_solve(problem, force_over_PaD)
-        if amplitude != REFERENCE_AMPLITUDE:
-            total.merge(_walk(problem, lambda A: _set_amplitude(problem, A), REFERENCE_AMPLITUDE, amplitude,
-                              amplitude_step, amplitude_step / 64, lambda A: f"A={A:.4g} {at_force}", **relaxed))
-        if wall_speed != REFERENCE_WALL_SPEED:
-            total.merge(_walk(problem, lambda e: _set_wall_speed(problem, 10.0**e), np.log10(REFERENCE_WALL_SPEED),
-                              np.log10(wall_speed), decades_per_step, 1 / 64,
-                              lambda e: f"W={10.0**e:.3g} {at_force}", **relaxed))
+        for name, walk in walks.items():
+            if off[name]:
+                total.merge(walk())
     finally:
         problem.set_run(run)
         problem.set_scale(wall_speed)
