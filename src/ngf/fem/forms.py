@@ -34,6 +34,34 @@ def planar_strain_rate(u):
     return Sym(grad(u))
 
 
+class LawParameters:
+    """The speed scale and the regularization as NGSolve ``Parameter`` s, for a form built
+    once: :meth:`law` is the :class:`ScaledLaw` on them, :meth:`set` puts new values in.
+
+    Why: a continuation changes the scale (every speed step) and the regularization (the
+    floors, the stress-ratio cap) many times per solve. With their values compiled into the
+    integrands each change built a new form, whose new matrix could not re-use the last
+    factorization's symbolic analysis (coarse paper mesh: 3.2 s against 0.8 s)."""
+
+    FIELDS = ("fluidity_floor", "pressure_floor", "smoothing", "strain_rate_floor", "stress_ratio_cap")
+
+    def __init__(self):
+        from types import SimpleNamespace
+
+        from ngsolve import Parameter
+
+        self.speed_scale = Parameter(1.0)
+        self.regularization = SimpleNamespace(**{name: Parameter(1.0) for name in self.FIELDS})
+
+    def set(self, speed_scale: float, regularization: Regularization) -> None:
+        self.speed_scale.Set(speed_scale)
+        for name in self.FIELDS:
+            getattr(self.regularization, name).Set(getattr(regularization, name))
+
+    def law(self, material: Material, pressure_coupling, **options) -> "ScaledLaw":
+        return ScaledLaw(material, self.regularization, self.speed_scale, pressure_coupling, **options)
+
+
 @dataclass(frozen=True)
 class ScaledLaw:
     """The constitutive law evaluated on scaled unknowns ``(u, P, G)`` with regularization.
@@ -44,8 +72,8 @@ class ScaledLaw:
     """
 
     material: Material
-    regularization: Regularization
-    speed_scale: float
+    regularization: Regularization  # or its values as Parameters (LawParameters)
+    speed_scale: float  # or a Parameter (LawParameters)
     pressure_coupling: object = 1.0  # beta: the law sees 1 + beta (P - 1); 1 is the model
     kinematics: Callable = planar_strain_rate
     # the flow rule on the plane-strain deviator of D (D_zz = 0): the Q1/P0 element, whose

@@ -111,6 +111,7 @@ class IntruderProblem:
         self.intruder_length = Integrate(1, m, definedon=m.Boundaries("intruder"))
         self.disc_area = Integrate(1, m, definedon=m.Materials("intruder")) if self.material else 0.0
         self._scale_cache = None
+        self.law_parameters = forms.LawParameters()  # the scale and regularization of the forms
         self._forms = {}
         self._pdofs = None
         self._samples = None
@@ -163,12 +164,18 @@ class IntruderProblem:
         return forms.ScaledLaw(self.run.material, self.regularization, self.speed_scale, self.pressure_coupling,
                                deviatoric=self.element.deviatoric)
 
+    def form_law(self) -> forms.ScaledLaw:
+        """:meth:`law` on ``law_parameters``, set to the scale and regularization in use: the
+        law of the residual forms, which are built once and serve every later value."""
+        self.law_parameters.set(self.speed_scale, self.regularization)
+        return self.law_parameters.law(self.run.material, self.pressure_coupling, deviatoric=self.element.deviatoric)
+
     def residual_form(self, pseudo_time: bool = False, frozen=None):
         """The steady residual; with ``frozen`` (a fluidity GridFunction) the linear start
         problem instead: Stokes with the viscosity ``1/G_eff`` of ``frozen``, ``G = frozen``."""
         from ngsolve import BilinearForm, dx
 
-        law = self.law()
+        law = self.form_law()
         trial, test = self.space.TnT()
         (u, P_bed, G, lp), (w, q_bed, phi, np_) = trial[:4], test[:4]
         P, q = self.bed_pressure(trial), self.bed_pressure(test)
@@ -357,15 +364,14 @@ class IntruderProblem:
         self.speed_scale = speed_scale
         self.target_speed.Set(speed / speed_scale)
         self.set_wall_velocity()
-        self._forms = {}
 
     def form(self, pseudo_time: bool = False):
-        key = (self.speed_scale, pseudo_time, self.regularization)
-        forms_ = self._forms
-        if key not in forms_:
-            self._forms = forms_ = {k: v for k, v in forms_.items() if k[0] == self.speed_scale and k[2] == self.regularization}
-            forms_[key] = self.residual_form(pseudo_time=pseudo_time)
-        return forms_[key]
+        """The steady residual (with the pseudo-time term if asked) at the scale and
+        regularization in use: built once, its parameters set to those values."""
+        self.law_parameters.set(self.speed_scale, self.regularization)
+        if pseudo_time not in self._forms:
+            self._forms[pseudo_time] = self.residual_form(pseudo_time=pseudo_time)
+        return self._forms[pseudo_time]
 
     def solve_steady(self, label: str = "newton") -> NewtonRecord:
         """Newton on the steady system from the current state."""
