@@ -135,3 +135,70 @@ def test_a_stress_ratio_cap_that_failed_is_not_tried_again(monkeypatch):
     assert tried == [0.9375, 0.8385, 0.888, 0.8633]  # 0.75 x 1.25, x 1.118, then halfway to the failures
     assert len(set(tried)) == len(tried)
     assert problem.regularization.stress_ratio_cap == pytest.approx(0.8385, abs=1e-4)
+
+
+def _floor_problem(newton_reaches: float):
+    """A fake problem for ``floor_walk``: Newton converges from the last converged floor only
+    while the step down is at most ``newton_reaches`` decades and the floor stays above 1e-4."""
+    import numpy as np
+
+    from ngf.config import Regularization
+
+    class _Problem:
+        state = _State()
+        regularization = Regularization(fluidity_floor=1e-3)
+        at = -3.0
+        tried = []
+        log = staticmethod(lambda m: None)
+
+        def form(self):
+            return None
+
+        def newton(self, form):
+            problem, floor = self, np.log10(self.regularization.fluidity_floor)
+
+            class _Newton:
+                def solve(self, label=""):
+                    problem.tried.append(("newton", round(floor, 4)))
+                    if problem.at - floor > newton_reaches + 1e-9:
+                        raise ConvergenceError("too far", [])
+                    problem.at = floor
+                    return NewtonRecord()
+
+            return _Newton()
+
+    return _Problem()
+
+
+def test_the_floor_walk_halves_by_newton_before_pseudo_time(monkeypatch):
+    """``floor_walk`` (step 5 of the cold drag path): Newton in halving steps first (the coarse
+    paper mesh: 1e-3 -> 1e-4 fails, 1e-3 -> 10^-3.5 -> 1e-4 converges in 8 steps where pseudo
+    time took 44); after ``FLOOR_NEWTON_FAILURES`` failures, pseudo time from the last floor
+    reached (the default mesh: 10^-3.5 -> 1e-4 fails too)."""
+    import numpy as np
+
+    from ngf.config import Regularization
+    from ngf.fem import intruder_paths
+
+    pseudo = []
+
+    def fake_pseudo_time(problem, label):
+        floor = round(np.log10(problem.regularization.fluidity_floor), 4)
+        pseudo.append(floor)
+        problem.at = floor
+        return NewtonRecord()
+
+    monkeypatch.setattr(intruder_paths, "newton_else_pseudo_transient", fake_pseudo_time)
+    target = Regularization(fluidity_floor=1e-4)
+
+    halving_works = _floor_problem(newton_reaches=0.5)
+    intruder_paths.floor_walk(halving_works, 1e-3, target)
+    assert [f for _, f in halving_works.tried] == [-3.0, -4.0, -3.5, -4.0] and pseudo == []
+    assert halving_works.regularization.fluidity_floor == pytest.approx(1e-4)
+
+    halving_fails = _floor_problem(newton_reaches=0.0)  # no step down converges by Newton
+    intruder_paths.floor_walk(halving_fails, 1e-3, target)
+    assert [f for _, f in halving_fails.tried] == [-3.0, -4.0, -3.5]  # two failures: the budget
+    assert intruder_paths.FLOOR_NEWTON_FAILURES == 2
+    assert pseudo == [-3.0, -4.0]  # pseudo time from the last floor reached, 1e-3
+    assert halving_fails.regularization.fluidity_floor == pytest.approx(1e-4)

@@ -156,7 +156,21 @@ class SolverSettings(BaseModel):
         "measured (docs/benchmarks.md): opt-in"
     )
     krylov_iterations: int = Field(4, ge=1, le=100, description="GMRES iterations before refactorizing, 1..100")
+    native_code: bool = Field(
+        True, description="the steady intruder's integrands also compiled to machine code (NGSolve realcompile, "
+        "C++ compiler ngscxx), in the background while the first steps run on the expression program; where no "
+        "compiler is found, the expression program only. The same results; measured in docs/benchmarks.md"
+    )
     progress: bool = Field(True, description="print one line per Newton iteration")
+
+    @model_serializer(mode="wrap")
+    def _without_default_native_code(self, handler):
+        """``native_code`` at its default is left out of dumps: it changes no result, and every
+        hash (checkpoints, caches, sweep keys) stays what it was before the field existed."""
+        data = handler(self)
+        if isinstance(data, dict) and data.get("native_code") is True:
+            data.pop("native_code")
+        return data
 
 
 STANDARD_GRAVITY = 9.80665  # m/s^2

@@ -19,6 +19,10 @@ with ``G_eff = floored(G, g_min)`` (floors are relative to ``W``), ``P_eff = flo
 
 from __future__ import annotations
 
+import functools
+import os
+import shutil
+import sys
 from dataclasses import dataclass
 from typing import Callable
 
@@ -32,6 +36,32 @@ from ..model import Material
 def planar_strain_rate(u):
     """``D = sym(grad u)``: the strain-rate tensor of a planar velocity field."""
     return Sym(grad(u))
+
+
+@functools.cache
+def native_compiler() -> bool:
+    """Whether NGSolve can compile integrands to machine code: its C++ wrapper ``ngscxx`` is on
+    ``PATH``, or beside the Python executable (a virtual environment's ``bin``, not on ``PATH``
+    when ngf is run as ``.venv/bin/ngf``), which is then put on ``PATH``."""
+    if shutil.which("ngscxx"):
+        return True
+    here = os.path.dirname(sys.executable)
+    if shutil.which("ngscxx", path=here) and shutil.which("c++"):  # ngscxx calls c++ and python3
+        os.environ["PATH"] = here + os.pathsep + os.environ.get("PATH", "")
+        return shutil.which("ngscxx") is not None
+    return False
+
+
+def compiled(integrals, native: bool = False):
+    """``integrals`` (a sum of integrals) compiled: as an expression program (``Compile()``),
+    and with ``native`` (and a compiler, :func:`native_compiler`) also to machine code in a
+    background thread, the program serving until the code is ready (``realcompile``,
+    ``wait=False``). The coarse paper mesh, one thread: the Jacobian's assembly 1.1 s against
+    3.85 s, the residual 0.23 s against 0.53 s, the same residual to all digits
+    (``benchmarks/assembly_cost.py``)."""
+    if native and native_compiler():
+        return integrals.Compile(realcompile=True, wait=False)
+    return integrals.Compile()
 
 
 class LawParameters:

@@ -20,6 +20,7 @@ from .pseudo_time import newton_else_pseudo_transient, solve_pseudo_transient
 
 
 COLD_FLUIDITY_FLOOR = 1e-3  # relative floor of cold solves; lower floors are reached by continuation
+FLOOR_NEWTON_FAILURES = 2  # failed Newton steps of the floor walk before pseudo time (floor_walk)
 
 
 def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
@@ -65,26 +66,42 @@ def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
 
 def floor_walk(problem: IntruderProblem, start: float, regularization) -> NewtonRecord:
     """Step 5 of :func:`cold_drag_solve`: the relative fluidity floor from ``start`` down to
-    ``regularization.fluidity_floor`` in ``log10`` with step control, each step Newton, else
-    pseudo-transient continuation from the last floor's state
-    (:func:`newton_else_pseudo_transient`).
+    ``regularization.fluidity_floor`` in ``log10`` with step control: Newton in halving
+    steps until ``FLOOR_NEWTON_FAILURES`` steps have failed, then from the last floor reached
+    each step Newton, else pseudo-transient continuation (:func:`newton_else_pseudo_transient`).
 
-    Why pseudo time at the first failure: on the rigid disc at 0.075 d plain Newton stalled at
-    ``g_min`` 2.7e-4 with residuals stuck at 1e-5-1e-6, also with UMFPACK, and pseudo time
-    reached 1e-4 (docs/results/cold-start/floor_walk_diag_0.075.txt). Newton in halving steps
-    first (two failures allowed) was measured and not kept: on the paper geometry at 1e-2 and
-    on the reduced cell, 1e-3 -> 10^-3.5 converged by Newton but every step to 1e-4 failed at
-    its first iteration (non-positive pressure in the wake), and pseudo time from 10^-3.5 cost
-    as much as from 1e-3: 46 against 44 and 62 against 58 Newton steps (docs/benchmarks.md,
-    "The cold drag path")."""
+    Why both, by measurement (docs/benchmarks.md, "The floor walk"): on the coarse paper mesh
+    at 1e-2 the step 1e-3 -> 1e-4 fails by Newton, but 1e-3 -> 10^-3.5 -> 1e-4 converges in
+    4 + 4 steps, where pseudo time from 1e-3 took 44. On the default paper mesh and the
+    reduced cell the step to 1e-4 fails from 10^-3.5 too (non-positive pressure in the wake)
+    and pseudo time from there costs what it costs from 1e-3 (46 against 44, 62 against 58
+    Newton steps): the two failed attempts are what the halving costs there. On the rigid
+    disc at 0.075 d plain Newton stalled at ``g_min`` 2.7e-4 with residuals stuck at
+    1e-5-1e-6, also with UMFPACK, and pseudo time reached 1e-4
+    (docs/results/cold-start/floor_walk_diag_0.075.txt)."""
     from .continuation import follow_path
+
+    done, reached, by_newton = NewtonRecord(), [np.log10(start)], [True]
 
     def floor_at(log_floor):
         problem.regularization = regularization.model_copy(update={"fluidity_floor": 10.0**log_floor})
-        return newton_else_pseudo_transient(problem, f"g_min={10.0**log_floor:.2g}")
+        label = f"g_min={10.0**log_floor:.2g}"
+        rec = (problem.newton(problem.form()).solve(label=label) if by_newton[0]
+               else newton_else_pseudo_transient(problem, label))
+        reached[0] = log_floor
+        done.merge(rec)
+        return rec
 
-    return follow_path(floor_at, problem.state, np.log10(start), np.log10(regularization.fluidity_floor),
-                       first_step=1.0, min_step=1 / 16, log=problem.log)
+    stop = np.log10(regularization.fluidity_floor)
+    try:
+        follow_path(floor_at, problem.state, reached[0], stop, first_step=1.0, min_step=1 / 16, log=problem.log,
+                    max_failures=FLOOR_NEWTON_FAILURES)
+        return done
+    except ConvergenceError as exc:  # the state is the last floor's (follow_path restored it)
+        problem.log(f"floor walk by Newton stalled ({exc}); from g_min={10.0**reached[0]:.2g} with pseudo time")
+    by_newton[0] = False
+    follow_path(floor_at, problem.state, reached[0], stop, first_step=1.0, min_step=1 / 16, log=problem.log)
+    return done
 
 
 def frozen_stokes_start(problem: IntruderProblem, fluidity=None, label: str = "stokes start (frozen fluidity)"
@@ -497,12 +514,18 @@ def walk_wall_speed(problem: IntruderProblem, wall_speed: float, max_decades_per
 
 
 
-def walk_speed(problem: IntruderProblem, speed: float, max_decades_per_step: float = 0.5) -> NewtonRecord:
+def walk_speed(problem: IntruderProblem, speed: float, max_decades_per_step: float = 1.0) -> NewtonRecord:
     """Speed control: continue a converged drag state to ``speed`` in ``log10 V``, adaptively.
 
     The scaled fields (``u = v/V``, ``G = g/V``) of the last converged speed are the
     predictor (at the base stress-ratio cap, :func:`restore_capped`); a failed
     step is halved. The stress-ratio cap is then released if it binds.
+
+    Why a decade a step: a half decade cost 5-6 Newton steps, a decade 6-9, and the second
+    half decade's work is saved (the drag chain 1e-3 -> 1e-7: 55 -> 40 factorizations on the
+    reduced cell, 54 -> 36 on the coarse paper mesh, the same forces to 3e-12;
+    docs/benchmarks.md, "The speed walk"). Solving the half-decade states only to
+    ``solver.path_tolerance`` (49) or starting from a secant predictor (52) saved less.
     """
     restore_capped(problem)
 
