@@ -72,7 +72,7 @@ def floor_walk(problem: IntruderProblem, start: float, regularization) -> Newton
 
     Why both, by measurement (docs/benchmarks.md, "The floor walk"): on the coarse paper mesh
     at 1e-2 the step 1e-3 -> 1e-4 fails by Newton, but 1e-3 -> 10^-3.5 -> 1e-4 converges in
-    4 + 4 steps, where pseudo time from 1e-3 took 44. On the default paper mesh and the
+    3 + 3 Newton steps, where pseudo time from 1e-3 took 44. On the default paper mesh and the
     reduced cell the step to 1e-4 fails from 10^-3.5 too (non-positive pressure in the wake)
     and pseudo time from there costs what it costs from 1e-3 (46 against 44, 62 against 58
     Newton steps): the two failed attempts are what the halving costs there. On the rigid
