@@ -172,7 +172,7 @@ def _floor_problem(newton_reaches: float):
 
 def test_the_floor_walk_halves_by_newton_before_pseudo_time(monkeypatch):
     """``floor_walk`` (step 5 of the cold drag path): Newton in halving steps first (the coarse
-    paper mesh: 1e-3 -> 1e-4 fails, 1e-3 -> 10^-3.5 -> 1e-4 converges in 8 steps where pseudo
+    paper mesh: 1e-3 -> 1e-4 fails, 1e-3 -> 10^-3.5 -> 1e-4 converges in 6 Newton steps where pseudo
     time took 44); after ``FLOOR_NEWTON_FAILURES`` failures, pseudo time from the last floor
     reached (the default mesh: 10^-3.5 -> 1e-4 fails too)."""
     import numpy as np
