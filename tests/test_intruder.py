@@ -366,7 +366,7 @@ def test_the_integrands_in_machine_code_give_the_program_s_residual_and_jacobian
     pb.set_speed(1e-2)
     pb.translation_start()
     program = pb.residual_form()
-    monkeypatch.setattr(forms, "compiled", lambda integrals, native=False: integrals.Compile(realcompile=True, wait=True))
+    monkeypatch.setattr(forms, "compiled", lambda integrals, *a, **k: integrals.Compile(realcompile=True, wait=True))
     native = pb.residual_form()
     x = pb.state.vec
     r_program, r_native, probe = x.CreateVector(), x.CreateVector(), x.CreateVector()

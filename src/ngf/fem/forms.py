@@ -52,14 +52,20 @@ def native_compiler() -> bool:
     return False
 
 
-def compiled(integrals, native: bool = False):
+# Machine code (solver.native_code) only on meshes at least this large: the compile costs
+# 15-40 s of CPU once, and saves 2.7 s a Jacobian on the coarse paper mesh (134k DOFs) but
+# 0.26 s on the reduced test cell (12k), where it pays only after 150 steps
+NATIVE_CODE_MIN_DOFS = 100_000
+
+
+def compiled(integrals, native_code: bool = False, ndof: int = 0):
     """``integrals`` (a sum of integrals) compiled: as an expression program (``Compile()``),
-    and with ``native`` (and a compiler, :func:`native_compiler`) also to machine code in a
-    background thread, the program serving until the code is ready (``realcompile``,
-    ``wait=False``). The coarse paper mesh, one thread: the Jacobian's assembly 1.1 s against
-    3.85 s, the residual 0.23 s against 0.53 s, the same residual to all digits
-    (``benchmarks/assembly_cost.py``)."""
-    if native and native_compiler():
+    and with ``native_code`` on a space of at least ``NATIVE_CODE_MIN_DOFS`` unknowns (and a
+    compiler, :func:`native_compiler`) also to machine code in a background thread, the
+    program serving until the code is ready (``realcompile``, ``wait=False``). The coarse
+    paper mesh, one thread: the Jacobian's assembly 1.1 s against 3.85 s, the residual 0.23 s
+    against 0.53 s, the same residual to all digits (``benchmarks/assembly_cost.py``)."""
+    if native_code and ndof >= NATIVE_CODE_MIN_DOFS and native_compiler():
         return integrals.Compile(realcompile=True, wait=False)
     return integrals.Compile()
 

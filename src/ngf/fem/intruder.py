@@ -35,11 +35,6 @@ from . import forms
 from .fields import azimuthal, block, row_scale, set_boundary_values
 from .newton import Newton, NewtonRecord
 
-# Machine code for the integrands (solver.native_code) only on meshes at least this large: the
-# compile costs 15-40 s of CPU once, and saves 2.7 s a Jacobian on the coarse paper mesh
-# (134k DOFs) but 0.26 s on the reduced test cell (12k), where it pays only after 150 steps
-NATIVE_CODE_MIN_DOFS = 100_000
-
 U, P_, G_, LAM_P, LAM_C, SPEED, RADIAL, P_IN, LAM_IN = range(9)  # component indices (P_IN, LAM_IN: a granular disc's)
 
 
@@ -189,9 +184,9 @@ class IntruderProblem:
             a += forms.frozen_momentum(law, u, P, frozen, w) + forms.incompressibility(u, q)
             a += forms.hold(G, frozen, phi)
         else:
-            native = self.run.solver.native_code and self.space.ndof >= NATIVE_CODE_MIN_DOFS
-            a += forms.compiled(forms.momentum(law, u, P, G, w) + forms.incompressibility(u, q), native)
-            a += forms.compiled(forms.fluidity(law, u, P, G, phi, region=None if self.material else "granular"), native)
+            native = self.run.solver.native_code, self.space.ndof
+            a += forms.compiled(forms.momentum(law, u, P, G, w) + forms.incompressibility(u, q), *native)
+            a += forms.compiled(forms.fluidity(law, u, P, G, phi, region=None if self.material else "granular"), *native)
             if self.filled:
                 a += forms.rigid_fluidity(law, G, phi, region="intruder")
         if pseudo_time:

@@ -181,13 +181,15 @@ class TimeStepper:
         P, q, P_n = (cell.bed_pressure(f) for f in (trial, test, self.accepted.components))
         region = "granular" if cell.filled else None
         a = BilinearForm(cell.space)
-        a += (evp.momentum(step, grad_u, P, G, grad_w, self.dx(region))
-              + evp.volumetric(step, grad_u, P, P_n, q, self.dx(region))).Compile()
+        native = self.settings.native_code, cell.space.ndof  # machine code on large meshes
+        a += forms.compiled(evp.momentum(step, grad_u, P, G, grad_w, self.dx(region))
+                            + evp.volumetric(step, grad_u, P, P_n, q, self.dx(region)), *native)
         a += InnerProduct(w, self.e_r) * ds("outer")  # P_a = 1 on the ring
         if self.hold_fluidity:
             a += G * phi * self.dx()
         else:
-            a += forms.fluidity_balance(step.law, step.stress_ratio(grad_u, P, G), P, G, phi, self.dx(region)).Compile()
+            a += forms.compiled(forms.fluidity_balance(step.law, step.stress_ratio(grad_u, P, G), P, G, phi,
+                                                       self.dx(region)), *native)
             if cell.filled:
                 a += forms.rigid_fluidity(step.law, G, phi, region="intruder")
             if self.fluidity_time > 0:  # t0 (G - G_n)/dt with dt = h/S
