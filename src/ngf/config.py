@@ -157,9 +157,10 @@ class SolverSettings(BaseModel):
     )
     krylov_iterations: int = Field(4, ge=1, le=100, description="GMRES iterations before refactorizing, 1..100")
     native_code: bool = Field(
-        True, description="the steady intruder's integrands also compiled to machine code (NGSolve realcompile, "
-        "C++ compiler ngscxx), in the background while the first steps run on the expression program; where no "
-        "compiler is found, the expression program only. The same results; measured in docs/benchmarks.md"
+        True, description="the integrands of the steady intruder and of the time step also compiled to machine code "
+        "(NGSolve realcompile, C++ compiler ngscxx) on meshes of 100k unknowns or more, in the background while the "
+        "first steps run on the expression program; where no compiler is found, the expression program only. The "
+        "same results; measured in docs/benchmarks.md"
     )
     progress: bool = Field(True, description="print one line per Newton iteration")
 
