@@ -349,7 +349,7 @@ def test_neumann_variant_solves_and_reports(tmp_path):
 
 
 @pytest.mark.slow
-def test_the_integrands_in_machine_code_give_the_program_s_residual_and_jacobian(monkeypatch):
+def test_the_integrands_in_machine_code_give_the_program_s_residual_and_jacobian(machine_code_agrees):
     """``solver.native_code``: NGSolve's machine code of the steady residual (``realcompile``)
     gives the residual and the Jacobian of the expression program ngf used before, at a state
     with flow around the intruder (the reduced drag case's translation start); a wrongly
@@ -357,30 +357,12 @@ def test_the_integrands_in_machine_code_give_the_program_s_residual_and_jacobian
     loaded machine, so `-m slow`: CI's suite is at its time limit, and its reduced meshes are
     below ``NATIVE_CODE_MIN_DOFS``, where runs do not use machine code); runs compile in the
     background."""
-    from ngf.fem import forms
-
-    if not forms.native_compiler():
-        pytest.skip("no C++ compiler for NGSolve's machine code (ngscxx, c++) on this machine")
     run = intruder_run(L=8.0, speed=1e-2, mesh_settings=SMALL_MESH, **SMALL)
     pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: None)
     pb.set_speed(1e-2)
     pb.translation_start()
-    program = pb.residual_form()
-    monkeypatch.setattr(forms, "compiled", lambda integrals, *a, **k: integrals.Compile(realcompile=True, wait=True))
-    native = pb.residual_form()
-    x = pb.state.vec
-    r_program, r_native, probe = x.CreateVector(), x.CreateVector(), x.CreateVector()
-    program.Apply(x, r_program)
-    native.Apply(x, r_native)
-    assert r_program.Norm() > 1.0  # a state far from equilibrium: every term is exercised
-    r_native -= r_program
-    assert r_native.Norm() <= 1e-12 * r_program.Norm()
-    program.AssembleLinearization(x)
-    native.AssembleLinearization(x)
-    probe.FV().NumPy()[:] = np.random.default_rng(0).standard_normal(len(probe))
-    j_program, j_native = program.mat * probe, native.mat * probe
-    j_native = j_native.Evaluate() - j_program.Evaluate()
-    assert j_native.Norm() <= 1e-12 * j_program.Evaluate().Norm()
+    residual = machine_code_agrees(pb.residual_form, pb.state.vec)
+    assert residual > 1.0  # a state far from equilibrium: every term is exercised
 
 
 def test_native_code_at_its_default_is_left_out_of_dumps():

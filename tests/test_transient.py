@@ -320,34 +320,15 @@ def test_granular_disc_drag_from_rest_reaches_the_steady_granular_disc():
 
 
 @pytest.mark.slow
-def test_the_step_residual_in_machine_code_is_the_program_s(monkeypatch):
+def test_the_step_residual_in_machine_code_is_the_program_s(machine_code_agrees):
     """``solver.native_code`` for the time step: NGSolve's machine code of the step's residual
     (the stored deviator's return map at the quadrature points, the volumetric law, the
     fluidity balance) gives the expression program's residual and Jacobian-vector product,
     at the annulus's elastic start with the wall moving. Waits for the compile (minutes of
     compiler: ``-m slow``); runs on meshes above ``NATIVE_CODE_MIN_DOFS`` compile it in the
     background."""
-    from ngf.fem import forms
-
-    if not forms.native_compiler():
-        pytest.skip("no C++ compiler for NGSolve's machine code (ngscxx, c++) on this machine")
     cell = AnnulusCell(_annular(), log=lambda m: None)
     st = TimeStepper(cell, G_M, K_M, StepControl(first_step=1e-3), log=lambda m: None)
     st.uniform_start()
     cell.set_wall_velocity(W)
-    program = st._build_form()
-    monkeypatch.setattr(forms, "compiled", lambda integrals, *a, **k: integrals.Compile(realcompile=True, wait=True))
-    native = st._build_form()
-    x = cell.state.vec
-    r_program, r_native, probe = x.CreateVector(), x.CreateVector(), x.CreateVector()
-    program.Apply(x, r_program)
-    native.Apply(x, r_native)
-    assert r_program.Norm() > 0
-    r_native -= r_program
-    assert r_native.Norm() <= 1e-12 * r_program.Norm()
-    program.AssembleLinearization(x)
-    native.AssembleLinearization(x)
-    probe.FV().NumPy()[:] = np.random.default_rng(0).standard_normal(len(probe))
-    j_program = (program.mat * probe).Evaluate()
-    j_difference = (native.mat * probe).Evaluate() - j_program
-    assert j_difference.Norm() <= 1e-12 * j_program.Norm()
+    machine_code_agrees(st._build_form, cell.state.vec)
