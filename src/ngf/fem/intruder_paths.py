@@ -81,26 +81,26 @@ def floor_walk(problem: IntruderProblem, start: float, regularization) -> Newton
     (docs/results/cold-start/floor_walk_diag_0.075.txt)."""
     from .continuation import follow_path
 
-    done, reached, by_newton = NewtonRecord(), [np.log10(start)], [True]
+    done, reached, stop = NewtonRecord(), np.log10(start), np.log10(regularization.fluidity_floor)
 
-    def floor_at(log_floor):
-        problem.regularization = regularization.model_copy(update={"fluidity_floor": 10.0**log_floor})
-        label = f"g_min={10.0**log_floor:.2g}"
-        rec = (problem.newton(problem.form()).solve(label=label) if by_newton[0]
-               else newton_else_pseudo_transient(problem, label))
-        reached[0] = log_floor
-        done.merge(rec)
-        return rec
+    def walk(solve, max_failures=None):  # from the last floor reached, each step by ``solve(label)``
+        def floor_at(log_floor):
+            nonlocal reached
+            problem.regularization = regularization.model_copy(update={"fluidity_floor": 10.0**log_floor})
+            rec = solve(f"g_min={10.0**log_floor:.2g}")
+            reached = log_floor
+            done.merge(rec)
+            return rec
 
-    stop = np.log10(regularization.fluidity_floor)
+        follow_path(floor_at, problem.state, reached, stop, first_step=1.0, min_step=1 / 16, log=problem.log,
+                    max_failures=max_failures)
+
     try:
-        follow_path(floor_at, problem.state, reached[0], stop, first_step=1.0, min_step=1 / 16, log=problem.log,
-                    max_failures=FLOOR_NEWTON_FAILURES)
+        walk(lambda label: problem.newton(problem.form()).solve(label=label), FLOOR_NEWTON_FAILURES)
         return done
     except ConvergenceError as exc:  # the state is the last floor's (follow_path restored it)
-        problem.log(f"floor walk by Newton stalled ({exc}); from g_min={10.0**reached[0]:.2g} with pseudo time")
-    by_newton[0] = False
-    follow_path(floor_at, problem.state, reached[0], stop, first_step=1.0, min_step=1 / 16, log=problem.log)
+        problem.log(f"floor walk by Newton stalled ({exc}); from g_min={10.0**reached:.2g} with pseudo time")
+    walk(lambda label: newton_else_pseudo_transient(problem, label))
     return done
 
 
