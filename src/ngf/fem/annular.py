@@ -213,7 +213,8 @@ def steady_newton(run, mesh, disc: SteadyDiscretization, state, log=print) -> Ca
     from ngsolve import Integrate, LinearForm, dx
 
     space = state.space
-    settings = Element(getattr(run, "element", "p2")).solver_settings(run.solver)
+    settings = run.solver
+    element = Element(getattr(run, "element", "p2"))
     q = space.components[disc.pressure].TestFunction()
     pressure_mass = LinearForm(disc.weight * q * dx).Assemble().vec.FV().NumPy().copy()
     fixed = {disc.pressure: pressure_mass, **({} if disc.multiplier is None else {disc.multiplier: 1.0})}
@@ -229,7 +230,8 @@ def steady_newton(run, mesh, disc: SteadyDiscretization, state, log=print) -> Ca
         material = run.material if material is None else material
         if form is None:
             form = disc.residual_form(space, disc.law(material, regularization, run.wall_speed), outer_length)
-        newton = Newton(form, state, space.FreeDofs(), scale_rows, settings, admissible, log)
+        newton = Newton(form, state, space.FreeDofs(), scale_rows, settings, admissible, log,
+                        shifted_pressure=element.zero_pressure_block(space, disc.pressure))
         return newton.solve(label=label or f"newton[g_min={regularization.fluidity_floor:.1e}]")
 
     newton_at.outer_length = outer_length

@@ -76,15 +76,15 @@ class Element:
         (6 points), 1 on quadrilaterals (the 2x2 Gauss points)."""
         return 1 if self.name == "q1" else 2
 
-    def solver_settings(self, settings):
-        """The run's solver settings for this element: Q1/P0 resolves ``linear_solver = auto``
-        to UMFPACK. PARDISO's perturbed pivots solve its saddle-point Jacobians inaccurately
-        (measured on the reduced drag: the linear frozen-fluidity Stokes problem left a
-        scaled residual 3.8e-2 after one step, 7.5e-16 with UMFPACK, and the cold drag
-        start stalled; docs/results/q1/)."""
-        if self.name == "q1" and settings.linear_solver == "auto":
-            return settings.model_copy(update={"linear_solver": "umfpack"})
-        return settings
+    def zero_pressure_block(self, space, pressure: int) -> np.ndarray | None:
+        """The unknowns of component ``pressure`` of ``space`` if the steady Jacobian has no
+        pressure-pressure entries to pivot on (Q1/P0: a P0 pressure couples only to its
+        element's velocities), to be factorized shifted (:mod:`ngf.fem.saddle`); None for
+        P2/P1, whose PARDISO solves are accurate as they are."""
+        if not self.discontinuous_pressure:
+            return None
+        block = space.Range(pressure)
+        return np.arange(block.start, block.stop, dtype=np.int64)
 
     def velocity(self, mesh, **kwargs):
         from ngsolve import VectorH1

@@ -249,13 +249,14 @@ class IntruderProblem:
         return row_scale(self.space, self._scale_cache)
 
     def newton(self, form, settings=None):
-        settings = self.element.solver_settings(settings or self.run.solver)
+        settings = settings or self.run.solver
         if self.tolerance_override is not None:
             settings = settings.model_copy(update={"tolerance": max(settings.tolerance, self.tolerance_override)})
         if self.iteration_override is not None:
             settings = settings.model_copy(update={"max_iterations": min(settings.max_iterations,
                                                                          self.iteration_override)})
-        return Newton(form, self.state, self.space.FreeDofs(), self.row_scale(), settings, self.admissible, self.log)
+        return Newton(form, self.state, self.space.FreeDofs(), self.row_scale(), settings, self.admissible, self.log,
+                      shifted_pressure=self.element.zero_pressure_block(self.space, P_))
 
     @contextlib.contextmanager
     def relaxed(self, tolerance: float | None, max_iterations: int | None = None):

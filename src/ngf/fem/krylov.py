@@ -78,11 +78,12 @@ def gmres(apply, b: np.ndarray, eta: float, max_iterations: int) -> KrylovResult
 
 
 def preconditioned_direction(matrix, inverse, residual, free: np.ndarray, scale: np.ndarray, eta: float,
-                             max_iterations: int) -> tuple[np.ndarray | None, KrylovResult]:
+                             max_iterations: int, best_effort: bool = False) -> tuple[np.ndarray | None, KrylovResult]:
     """The inexact Newton direction ``dx`` (free entries, NumPy) for ``matrix dx = residual``
     with ``inverse`` (an earlier factorization) as right preconditioner, solved in the
     row-scaled space (module docstring). Returns ``(dx, result)``; ``dx`` is None if GMRES
-    did not reach ``eta``.
+    did not reach ``eta``, unless ``best_effort``: then it is the smallest-residual direction
+    found (never worse than ``inverse * residual``, the first Krylov direction).
 
     ``matrix`` and ``inverse`` are NGSolve operators on full vectors; ``residual`` the full
     residual vector; ``free`` the free-DOF mask; ``scale`` the row divisors of the free rows.
@@ -105,6 +106,6 @@ def preconditioned_direction(matrix, inverse, residual, free: np.ndarray, scale:
 
     b = residual.FV().NumPy()[free] / scale
     result = gmres(apply, b, eta, max_iterations)
-    if not result.converged:
+    if not result.converged and not best_effort:
         return None, result
     return precondition(result.z * scale), result

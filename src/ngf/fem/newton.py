@@ -25,7 +25,9 @@ _DEBUG = bool(__import__("os").environ.get("NGF_DEBUG_NEWTON"))
 # included (a NewtonRecord of a continuation path holds only the steps that converged).
 # Read by benchmarks/; reset it by assigning zeros.
 TOTALS = {"factorizations": 0, "pattern_reuses": 0, "assemblies": 0, "assembly": 0.0, "factorization": 0.0,
-          "solve": 0.0, "krylov_directions": 0, "krylov_iterations": 0, "krylov": 0.0}
+          "solve": 0.0, "krylov_directions": 0, "krylov_iterations": 0, "krylov": 0.0, "refinements": 0}
+REFINEMENT_ITERATIONS = 40  # GMRES iterations refining an inaccurate direct solve (Newton._refined)
+REFINEMENT_TOLERANCE = 1e-10  # the relative scaled linear residual a refined direct solve is taken to
 
 
 def linear_solver(name: str) -> str:
@@ -84,14 +86,20 @@ class _Factorization:
         return None
 
     @classmethod
-    def of(cls, matrix, freedofs, free: np.ndarray, solver: str, reuse: bool):
+    def of(cls, matrix, freedofs, free: np.ndarray, solver: str, reuse: bool, shifted_pressure=None):
+        """The factorization of ``matrix`` (``shifted_pressure``: the zero pressure block's
+        unknowns, factorized with the shift of :mod:`ngf.fem.saddle`)."""
+        from .saddle import shifted
+
         last = cls.stored(matrix, free, solver) if reuse else None
         if last is not None:
-            last.Update()
+            with shifted(matrix, shifted_pressure, free):
+                last.Update()
             TOTALS["pattern_reuses"] += 1
             return last
         cls.slot = None  # free the old factorization first: never two alive at once
-        inverse = matrix.Inverse(freedofs, inverse=solver)
+        with shifted(matrix, shifted_pressure, free):
+            inverse = matrix.Inverse(freedofs, inverse=solver)
         if reuse:
             cls.slot = (matrix, free.copy(), solver, inverse)
         return inverse
@@ -108,6 +116,7 @@ class NewtonRecord:
     step_lengths: list[float] = field(default_factory=list)
     factorizations: int = 0
     krylov_directions: int = 0  # Newton directions from GMRES on an earlier factorization (no new one)
+    refinements: int = 0  # direct solves refined by GMRES on their own factorization (Newton._refined)
     krylov_iterations: int = 0
     linear_solver: str | None = None  # the sparse direct solver used (``auto`` resolved)
     timings: dict[str, float] = field(
@@ -121,6 +130,7 @@ class NewtonRecord:
         self.step_lengths += other.step_lengths
         self.factorizations += other.factorizations
         self.krylov_directions += other.krylov_directions
+        self.refinements += other.refinements
         self.krylov_iterations += other.krylov_iterations
         for k, v in other.timings.items():
             self.timings[k] = self.timings.get(k, 0.0) + v
@@ -180,8 +190,10 @@ class Newton:
         settings: SolverSettings,
         admissible: Callable | None = None,
         log: Callable[[str], None] | None = None,
+        shifted_pressure: np.ndarray | None = None,
     ):
         self.form, self.x, self.settings = form, gridfunction, settings
+        self.shifted_pressure = shifted_pressure  # a zero pressure block's unknowns (ngf.fem.saddle)
         self.free = np.array(list(freedofs), dtype=bool)
         self.freedofs = freedofs
         self.row_scale = row_scale
@@ -235,7 +247,7 @@ class Newton:
             note = ""
         t0 = time.perf_counter()
         inv = _Factorization.of(self.form.mat, self.freedofs, self.free, rec.linear_solver,
-                                s.reuse_pattern or s.krylov)
+                                s.reuse_pattern or s.krylov, self.shifted_pressure)
         t1 = time.perf_counter()
         dx.data = inv * res
         t2 = time.perf_counter()
@@ -245,7 +257,48 @@ class Newton:
         TOTALS["factorizations"] += 1
         TOTALS["factorization"] += t1 - t0
         TOTALS["solve"] += t2 - t1
-        return note + f"factorization {t1 - t0:.2f} s"
+        return note + f"factorization {t1 - t0:.2f} s" + self._refined(inv, dx, rec, scale, eta)
+
+    def _refined(self, inverse, dx, rec: NewtonRecord, scale: np.ndarray, eta: float) -> str:
+        """Check a direct solve ``dx = J^{-1} R``: if its relative scaled linear residual
+        ``||D (R - J dx)|| / ||D R||`` is above the forcing term ``eta``, refine ``dx`` by GMRES
+        preconditioned with the same factorization (:mod:`ngf.fem.krylov`) to
+        ``REFINEMENT_TOLERANCE`` (the accuracy of an exact solve, not the forcing term: the
+        2-norm hides errors concentrated in a few rows, measured on the Q1 Stokes start, where
+        a direction refined to 4e-4 left the max residual at 0.42), at most
+        ``REFINEMENT_ITERATIONS`` iterations, keeping the best direction found.
+
+        Why: PARDISO perturbs tiny pivots, and on the Q1/P0 saddle point (a zero pressure
+        block, viscosity contrasts of 1e3) its solve left a scaled residual of 3.8e-2 where
+        UMFPACK's reached 1e-15 (docs/results/q1/). The perturbed factors still precondition
+        the exact Jacobian well: a few GMRES iterations recover the direction, at the cost of
+        a triangular solve each, where UMFPACK's own factorization of a Q1 Jacobian took 20x
+        PARDISO's. For a solve that is already accurate the check costs one matrix-vector
+        product. Returns the note for the Newton log ('' when no refinement was needed).
+        """
+        res, free = self._res, self.free
+        check = res.CreateVector()
+        check.data = res - self.form.mat * dx
+        b = res.FV().NumPy()[free] / scale
+        relative = float(np.linalg.norm(check.FV().NumPy()[free] / scale) / max(np.linalg.norm(b), 1e-300))
+        if relative <= eta:
+            return ""
+        from .krylov import preconditioned_direction
+
+        t0 = time.perf_counter()
+        step, kr = preconditioned_direction(self.form.mat, inverse, res, free, scale, REFINEMENT_TOLERANCE,
+                                            REFINEMENT_ITERATIONS, best_effort=True)
+        seconds = time.perf_counter() - t0
+        dx.FV().NumPy()[:] = 0.0
+        dx.FV().NumPy()[free] = step
+        rec.refinements += 1
+        rec.krylov_iterations += kr.iterations
+        rec.timings["krylov"] = rec.timings.get("krylov", 0.0) + seconds
+        TOTALS["refinements"] += 1
+        TOTALS["krylov_iterations"] += kr.iterations
+        TOTALS["krylov"] += seconds
+        return (f"; direct solve's linear residual {relative:.1e} > {eta:.1e}, refined by gmres "
+                f"{kr.iterations} its to {kr.relative_residual:.1e}, {seconds:.2f} s")
 
     def solve(self, label: str = "newton", max_iterations: int | None = None, require_convergence: bool = True) -> NewtonRecord:
         """Iterate in NGSolve's task manager (parallel assembly); see :meth:`_solve`."""

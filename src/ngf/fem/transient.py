@@ -124,7 +124,7 @@ class TimeStepper:
             raise ValueError("a time-stepped intruder cell needs IntruderProblem(..., ring=True)")
         self.cell, self.control, self.log = cell, control, log
         self.shear, self.bulk = shear_modulus, bulk_modulus
-        self.settings = cell.element.solver_settings(settings or cell.run.solver)
+        self.settings = settings or cell.run.solver
         m = cell.mesh
         # the stored deviator's points: 6 per triangle (P2), the 2x2 Gauss points per quadrilateral (Q1)
         quadrature = IntegrationRuleSpace(m, order=cell.element.quadrature_order)
