@@ -75,15 +75,12 @@ def test_the_element_spaces():
 
 
 def test_element_is_validated_and_named(capsys, tmp_path):
-    """A bad element, q1 off the planar solver, and q1 with a granular disc are refused
-    naming ``element`` (and the allowed interiors); the p2 default is left out of the dumps
+    """A bad element and q1 off the planar solver are refused naming ``element``; the p2 default is left out of the dumps
     (so every P2 hash, checkpoint and cache key is what it was)."""
     with pytest.raises(InputError, match="element"):
         api.annular_run(1e-5, element="q2")
     with pytest.raises(InputError, match="element.*dim"):
         api.annular_run(1e-5, dim=1, element="q1")
-    with pytest.raises(InputError, match="element.*filled or neumann"):
-        api.intruder_run(L=8.0, speed=1e-3, element="q1", intruder_fluidity="material")
     assert AnnularRun().element == "p2" and "element" not in AnnularRun().model_dump()
     q1 = AnnularRun(element="q1")
     assert AnnularRun.model_validate(q1.model_dump(mode="json")).element == "q1"
@@ -91,8 +88,7 @@ def test_element_is_validated_and_named(capsys, tmp_path):
                  ["drag-curve", "--element", "x"], ["creep-curve", "--forces", "1", "--wall-speed", "1e-5",
                                                     "--element", "x"],
                  ["transient", "annular", "--element", "q2"],
-                 ["transient", "intruder", "--speed", "1e-3", "--element", "q2"],
-                 ["intruder", "--speed", "1e-3", "--element", "q1", "--intruder-fluidity", "material"]):
+                 ["transient", "intruder", "--speed", "1e-3", "--element", "q2"]):
         assert main([*argv, "--out", str(tmp_path / "never")]) == 2
         err = capsys.readouterr().err
         assert "element" in err and "Traceback" not in err
@@ -111,6 +107,24 @@ def test_pressure_oscillation_reads_a_checkerboard():
     ids = [(el.nr % 10 + el.nr // 10) % 2 for el in m.Elements()]
     p.vec.FV().NumPy()[:] = ids
     assert pressure_oscillation(p)["rms_over_range"] > 0.4 and pressure_oscillation(p)["max_jump"] == pytest.approx(1)
+
+
+def test_a_q1_granular_disc_has_its_own_p0_pressure_and_both_pressures_are_shifted():
+    """q1 with ``intruder_fluidity = material``: the disc's pressure is one value per disc
+    element (its free unknowns), and the zero-pressure block factorized with the shift
+    (:mod:`ngf.fem.saddle`) covers the bed's and the disc's pressures."""
+    from ngf.fem.intruder import P_, P_IN, IntruderProblem
+
+    mesh = {"intruder_size": 0.39, "wall_size": 0.65, "outer_size": 3.9, "grading": 0.3, "curve_order": 3}
+    run = api.intruder_run(L=L, speed=1e-2, mesh_settings=mesh, element="q1", intruder_fluidity="material",
+                           solver=QUIET, geometry={"inner_radius": R_I, "outer_radius": R_O, "diameter": 2.0})
+    pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: None)
+    free = np.array(list(pb.space.FreeDofs()), dtype=bool)
+    disc = pb.space.Range(P_IN)
+    assert free[disc.start:disc.stop].sum() == sum(1 for el in pb.mesh.Elements() if el.mat == "intruder")
+    shifted = pb.element.zero_pressure_block(pb.space, pb.pressure_components)
+    bed = pb.space.Range(P_)
+    assert set(shifted) == set(range(bed.start, bed.stop)) | set(range(disc.start, disc.stop))
 
 
 # --- solves: Q1 against the 1D solver, the time-stepped Q1 against the steady Q1 ---------------

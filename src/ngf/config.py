@@ -480,15 +480,6 @@ class IntruderRun(_ElementChoice):
     def _cap_above_yield(self):
         return _check_cap(self)
 
-    @model_validator(mode="after")
-    def _element_interior(self):
-        from .fem.elements import INTERIORS
-
-        if self.intruder_fluidity not in INTERIORS[self.element]:
-            raise out_of_range("element", self.element, f"p2 with intruder_fluidity = {self.intruder_fluidity}; "
-                               f"{self.element} supports intruder_fluidity {' or '.join(INTERIORS[self.element])}")
-        return self
-
 
 class TimeStepping(BaseModel):
     """The elasto-viscoplastic law and its implicit time steps (the paper's route, SPEC §7).

@@ -38,7 +38,6 @@ import numpy as np
 from ..errors import InputError
 
 ELEMENTS = ("p2", "q1")
-INTERIORS = {"p2": ("filled", "neumann", "material"), "q1": ("filled", "neumann")}  # intruder_fluidity per element
 
 
 @dataclass(frozen=True)
@@ -76,15 +75,15 @@ class Element:
         (6 points), 1 on quadrilaterals (the 2x2 Gauss points)."""
         return 1 if self.name == "q1" else 2
 
-    def zero_pressure_block(self, space, pressure: int) -> np.ndarray | None:
-        """The unknowns of component ``pressure`` of ``space`` if the steady Jacobian has no
-        pressure-pressure entries to pivot on (Q1/P0: a P0 pressure couples only to its
-        element's velocities), to be factorized shifted (:mod:`ngf.fem.saddle`); None for
-        P2/P1, whose PARDISO solves are accurate as they are."""
+    def zero_pressure_block(self, space, pressures) -> np.ndarray | None:
+        """The unknowns of the pressure components ``pressures`` (indices into ``space``) if
+        the steady Jacobian has no pressure-pressure entries to pivot on (Q1/P0: a P0
+        pressure couples only to its element's velocities), to be factorized shifted
+        (:mod:`ngf.fem.saddle`); None for P2/P1, whose PARDISO solves are accurate as they are."""
         if not self.discontinuous_pressure:
             return None
-        block = space.Range(pressure)
-        return np.arange(block.start, block.stop, dtype=np.int64)
+        blocks = [space.Range(i) for i in pressures]
+        return np.concatenate([np.arange(b.start, b.stop, dtype=np.int64) for b in blocks])
 
     def velocity(self, mesh, **kwargs):
         from ngsolve import VectorH1

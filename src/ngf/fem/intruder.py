@@ -63,7 +63,7 @@ class IntruderProblem:
         from .elements import Element
 
         t0 = time.perf_counter()
-        self.element = el = Element(self.run.element)  # P2/P1 or Q1/P0 (ngf.fem.elements; q1: no granular disc)
+        self.element = el = Element(self.run.element)  # P2/P1 or Q1/P0 (ngf.fem.elements)
         g, size = self.run.geometry, self.run.mesh.intruder_size
         self.filled = self.run.intruder_fluidity == "filled"  # a rigid disc, the fluidity solved inside
         self.material = self.run.intruder_fluidity == "material"  # the disc granular, behind the ring
@@ -84,9 +84,9 @@ class IntruderProblem:
             NumberSpace(m, definedon=m.Boundaries("intruder")),  # radial speed: 0, or free in a compress step
         ]
         if self.material:
-            # the disc's own pressure: the ring's constraint force is a jump of the normal
-            # stress, which one continuous P1 pressure could not carry
-            spaces += [H1(m, order=1, definedon=m.Materials("intruder")),
+            # the disc's own pressure (P1, or P0 with Q1): the ring's constraint force is a jump
+            # of the normal stress, which one continuous pressure could not carry
+            spaces += [el.pressure(m, definedon=m.Materials("intruder")),
                        NumberSpace(m, definedon=m.Materials("intruder"))]  # + its level's multiplier
         self.space = FESpace(spaces)
         self.pressure_components = (P_, P_IN) if self.material else (P_,)
@@ -256,7 +256,7 @@ class IntruderProblem:
             settings = settings.model_copy(update={"max_iterations": min(settings.max_iterations,
                                                                          self.iteration_override)})
         return Newton(form, self.state, self.space.FreeDofs(), self.row_scale(), settings, self.admissible, self.log,
-                      shifted_pressure=self.element.zero_pressure_block(self.space, P_))
+                      shifted_pressure=self.element.zero_pressure_block(self.space, self.pressure_components))
 
     @contextlib.contextmanager
     def relaxed(self, tolerance: float | None, max_iterations: int | None = None):
