@@ -207,6 +207,7 @@ def test_cli_writes_history_and_series(tmp_path):
 
 @pytest.mark.parametrize("argv, field", [
     (["transient", "intruder", "--speed", "1e-4", "--element", "q2"], "element"),
+    (["transient", "intruder", "--speed", "1e-4", "--element", "q1", "--intruder-interior", "material"], "element"),
     (["transient", "intruder", "--speed", "1e-4", "--hold", "10"], "hold"),
     (["transient", "annular", "--shear-modulus", "-5"], "shear_modulus"),
     (["transient", "annular", "--steady-tolerance", "2"], "steady_tolerance"),

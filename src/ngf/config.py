@@ -546,6 +546,14 @@ class TransientIntruderRun(BaseModel):
         return self
 
     @model_validator(mode="after")
+    def _element_interior(self):
+        i = self.intruder
+        if i.element == "q1" and i.intruder_fluidity == "material":
+            raise out_of_range("intruder.element", "q1", "p2 with the granular disc in a time-stepped run: the Q1 "
+                               "granular disc is verified in the steady solver only (docs/results/q1/README.md (4))")
+        return self
+
+    @model_validator(mode="after")
     def _hold_only_in_creep(self):
         if self.hold and self.intruder.force is None:
             raise out_of_range("hold", self.hold, "0 in drag (speed control); the hold belongs to the creep protocol")

@@ -48,13 +48,27 @@ def solve_pseudo_transient(problem: IntruderProblem, first_step: float = 0.1, ma
     raise AssertionError("unreachable")
 
 
+GROWTH_LIMIT = 4.0  # a pseudo step whose state has a steady residual this many times its start's is undone
+
+
 def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: int, label: str) -> NewtonRecord:
     """At most ``max_steps`` pseudo-time steps (:func:`solve_pseudo_transient`); the
-    pseudo-time term is off again at the end."""
+    pseudo-time term is off again at the end.
+
+    A step is undone, and retried four times shorter, when Newton fails in it or when the
+    state it reached has a steady residual above ``GROWTH_LIMIT`` times that of the state it
+    started from (read at the next step's first iterate, where the pseudo-time term is zero).
+    Why: pseudo time damps only the fluidity, and one Newton step per pseudo step can still
+    throw the velocity and pressure far off. Measured on the Q1 granular disc (reduced cell,
+    0.15 d, docs/results/q1/README.md (4)): accepted steps took the steady residual 1.1 ->
+    13.5 -> 53 -> 6.7e3, after which no step down to ``dtau`` 1e-7 found a decrease.
+    """
     total = NewtonRecord()
     augmented = problem.newton(problem.form(pseudo_time=True))
     dtau, prev = first_step, None
     saved = problem.state.vec.CreateVector()
+    last = problem.state.vec.CreateVector()  # where the last accepted step started
+    last_start = None  # (its steady residual, its dtau), None when there is nothing to undo
     try:
         for _ in range(max_steps):
             problem.old_fluidity.vec.data = problem.state.components[G_].vec
@@ -68,6 +82,17 @@ def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: i
                 if dtau < 1e-6 * first_step:
                     raise
                 continue
+            start = rec.residual_history[0]  # the steady residual of the last step's state
+            if last_start is not None and not start <= GROWTH_LIMIT * last_start[0]:
+                problem.state.vec.data = last  # undo the last step as well as this one
+                dtau, last_start, prev = last_start[1] / 4, None, None
+                problem.log(f"{label}: steady residual {start:.3e} after the last step, above {GROWTH_LIMIT:g}x its "
+                            f"start: undone, dtau {dtau:.2g}")
+                if dtau < 1e-6 * first_step:
+                    raise ConvergenceError(f"{label}: pseudo time could not reduce the residual", rec.residual_history)
+                continue
+            last.data = saved
+            last_start = (start, dtau)
             total.merge(rec)
             rho = rec.residual_history[-1]
             if rho < problem.run.solver.tolerance:  # converged in pseudo time: the steady solve finishes
