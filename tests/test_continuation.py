@@ -202,3 +202,63 @@ def test_the_floor_walk_halves_by_newton_before_pseudo_time(monkeypatch):
     assert intruder_paths.FLOOR_NEWTON_FAILURES == 2
     assert pseudo == [-3.0, -4.0]  # pseudo time from the last floor reached, 1e-3
     assert halving_fails.regularization.fluidity_floor == pytest.approx(1e-4)
+
+
+def test_pseudo_time_undoes_a_step_that_throws_the_residual_up():
+    """``_pseudo_time_round`` on a fake one-unknown problem whose steady residual is ``|x|``:
+    the steps take ``x`` 1 -> 2 (accepted: 2 <= 4 x 1) -> 50; at the next step's start the
+    residual 50 is above ``GROWTH_LIMIT`` x 2, so the step to 50 is undone: the next solve
+    starts again from ``x = 2``, with a quarter of that step's ``dtau``; it then converges.
+    Without the guard the round would go on from 50 (the Q1 granular disc's 1.1 -> 13.5 -> 53
+    -> 6.7e3)."""
+    from ngsolve.la import BaseVector
+
+    from ngf.fem import pseudo_time
+
+    x = BaseVector(1)
+    x[0] = 1.0
+    fluidity = BaseVector(1)
+    fluidity[:] = 0.0
+    starts, steps, messages = [], [], []
+    after = iter([2.0, 50.0, 7.0, 0.0])  # where each step takes x
+
+    class Parameter:
+        def __init__(self):
+            self.value = 0.0
+
+        def Set(self, v):  # noqa: N802 - NGSolve's name
+            self.value = v
+
+    class Problem:
+        class state:  # noqa: N801 - a fake GridFunction
+            vec = x
+            components = [None, None, type("G", (), {"vec": fluidity})()]
+
+        old_fluidity = type("G", (), {"vec": BaseVector(1)})()
+        inverse_step = Parameter()
+        run = type("Run", (), {"solver": type("S", (), {"tolerance": 1e-9})()})()
+        log = staticmethod(messages.append)
+
+        def form(self, pseudo_time=False):
+            return None
+
+        def newton(self, form):
+            problem = self
+
+            class Augmented:
+                def solve(self, label, max_iterations, require_convergence):
+                    starts.append(x[0])
+                    steps.append(1.0 / problem.inverse_step.value)
+                    rec = NewtonRecord()
+                    start = abs(x[0])
+                    x[0] = next(after)
+                    rec.residual_history = [start, abs(x[0])]
+                    return rec
+
+            return Augmented()
+
+    pseudo_time._pseudo_time_round(Problem(), first_step=0.1, max_steps=10, label="ptc")
+    assert starts == [1.0, 2.0, 50.0, 2.0]  # the step from 2 to 50 undone
+    assert steps[3] == pytest.approx(steps[1] / 4)
+    assert any("undone" in m for m in messages)
+    assert x[0] == 0.0
