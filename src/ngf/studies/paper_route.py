@@ -44,6 +44,7 @@ CREEP_RATIO, CREEP_WALL_SPEED = 0.75, 1e-5
 CREEP_WALL_SPEEDS, CREEP_FORCE_RATIOS = (1e-6, 1e-4), (0.95,)
 PAPER_SLOPE_TOLERANCE, PAPER_FORCE_TOLERANCE = 0.15, 0.03  # the "reproduces the paper"
 COMMITTED_STUDY = "docs/results/transient/route.md"
+COMMITTED_Q1_STUDY = "docs/results/q1/README.md, sections (4b) and (5)"  # the element, measured apart
 
 
 def route_run(name: str):
@@ -172,7 +173,8 @@ def route_report(route: dict | None, rigid: dict | None, steady_force: float | N
     if not route:
         why = ("Not run in quick mode (about 3 hours of solver time, measured at load 2-5: the granular chains 40-50 min each, its creep family 20 min, the time-stepped drag 53 min): `ngf reproduce --full` runs it"
                if mode == "quick" else "Not part of this run (it predates the study, ngf.studies.paper_route)")
-        return lines + [f"{why}; the committed study is {COMMITTED_STUDY}, its verdict in docs/intruder.md.", ""]
+        return lines + [f"{why}; the committed study is {COMMITTED_STUDY}, its verdict in docs/intruder.md; "
+                        f"the paper's element (Q1/P0): {COMMITTED_Q1_STUDY}.", ""]
     rigid_fc = rigid["critical_force_over_PaD"] if rigid else None
     lines += ["Paper geometry (`L/d = 24`), steady drag chains, wall at rest; the disc meshed as granular material",
               "behind the ring that carries the normal constraint (`intruder_fluidity = material`), coarse mesh",
@@ -191,7 +193,8 @@ def route_report(route: dict | None, rigid: dict | None, steady_force: float | N
                      f"{_yes(fc, PAPER_CRITICAL_FORCE, PAPER_FORCE_TOLERANCE)} | {c['seconds']:.0f} s |")
     lines += [""] + _route_creep(route.get("creep"), paper_slope, rigid_slope) + _route_transient(route["transient"], steady_force)
     return lines + ["The study behind this section, its mesh study on a reduced cell (the granular disc's force still",
-                    f"falls under refinement) and what was tried beyond it: {COMMITTED_STUDY}, docs/intruder.md.", ""]
+                    f"falls under refinement) and what was tried beyond it: {COMMITTED_STUDY}, docs/intruder.md.",
+                    f"The paper's element (Q1/P0, `--element q1`) is not part of this run: {COMMITTED_Q1_STUDY}.", ""]
 
 
 def size_label(size: str) -> str:
