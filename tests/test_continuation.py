@@ -204,13 +204,12 @@ def test_the_floor_walk_halves_by_newton_before_pseudo_time(monkeypatch):
     assert halving_fails.regularization.fluidity_floor == pytest.approx(1e-4)
 
 
-def test_pseudo_time_undoes_a_step_that_throws_the_residual_up():
+def test_pseudo_time_goes_back_to_its_best_state_when_the_residual_is_thrown_up():
     """``_pseudo_time_round`` on a fake one-unknown problem whose steady residual is ``|x|``:
-    the steps take ``x`` 1 -> 2 (accepted: 2 <= 4 x 1) -> 50; at the next step's start the
-    residual 50 is above ``GROWTH_LIMIT`` x 2, so the step to 50 is undone: the next solve
-    starts again from ``x = 2``, with a quarter of that step's ``dtau``; it then converges.
-    Without the guard the round would go on from 50 (the Q1 granular disc's 1.1 -> 13.5 -> 53
-    -> 6.7e3)."""
+    the steps take ``x`` 1 -> 2 (kept: 2 <= 4 x 1, the best so far) -> 50; at the next step's
+    start the residual 50 is above ``GROWTH_LIMIT`` x the best (1), so the round goes back to
+    ``x = 1`` with a quarter of the shorter step; it then converges. Without the guard the
+    round would go on from 50 (the granular disc's 1.1 -> 13.5 -> 53 -> 6.7e3)."""
     from ngsolve.la import BaseVector
 
     from ngf.fem import pseudo_time
@@ -258,7 +257,7 @@ def test_pseudo_time_undoes_a_step_that_throws_the_residual_up():
             return Augmented()
 
     pseudo_time._pseudo_time_round(Problem(), first_step=0.1, max_steps=10, label="ptc")
-    assert starts == [1.0, 2.0, 50.0, 2.0]  # the step from 2 to 50 undone
-    assert steps[3] == pytest.approx(steps[1] / 4)
-    assert any("undone" in m for m in messages)
+    assert starts == [1.0, 2.0, 50.0, 1.0]  # back to the best state, x = 1
+    assert steps[3] == pytest.approx(min(steps[2], steps[0]) / 4)
+    assert any("back to that state" in m for m in messages)
     assert x[0] == 0.0

@@ -48,27 +48,42 @@ def solve_pseudo_transient(problem: IntruderProblem, first_step: float = 0.1, ma
     raise AssertionError("unreachable")
 
 
-GROWTH_LIMIT = 4.0  # a pseudo step whose state has a steady residual this many times its start's is undone
+GROWTH_LIMIT = 4.0  # a pseudo-time state whose steady residual is this many times the round's best is undone
 
 
 def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: int, label: str) -> NewtonRecord:
     """At most ``max_steps`` pseudo-time steps (:func:`solve_pseudo_transient`); the
     pseudo-time term is off again at the end.
 
-    A step is undone, and retried four times shorter, when Newton fails in it or when the
-    state it reached has a steady residual above ``GROWTH_LIMIT`` times that of the state it
-    started from (read at the next step's first iterate, where the pseudo-time term is zero).
-    Why: pseudo time damps only the fluidity, and one Newton step per pseudo step can still
-    throw the velocity and pressure far off. Measured on the Q1 granular disc (reduced cell,
-    0.15 d, docs/results/q1/README.md (4)): accepted steps took the steady residual 1.1 ->
-    13.5 -> 53 -> 6.7e3, after which no step down to ``dtau`` 1e-7 found a decrease.
+    A failed step (Newton fails in it) is retried four times shorter from where it started.
+    A state whose steady residual (read at the next step's first iterate, where the
+    pseudo-time term is zero) is above ``GROWTH_LIMIT`` times the smallest of the round is
+    abandoned: the round goes back to that best state, four times shorter than the shorter of
+    the two steps. Why: pseudo time damps only the fluidity, and one Newton step per pseudo
+    step can still throw the velocity and pressure far off. Measured on the granular disc
+    (reduced cell; Q1 at 0.15 d, P2 at 0.1 d; docs/results/q1/README.md (4b)): accepted steps
+    took the steady residual 1.1 -> 13.5 -> 53 -> 6.7e3, or 3.1 -> 12 -> 30 -> 231 in steps each
+    under 4x, after which no step down to ``dtau`` 1e-7 found a decrease.
     """
     total = NewtonRecord()
     augmented = problem.newton(problem.form(pseudo_time=True))
     dtau, prev = first_step, None
     saved = problem.state.vec.CreateVector()
-    last = problem.state.vec.CreateVector()  # where the last accepted step started
-    last_start = None  # (its steady residual, its dtau), None when there is nothing to undo
+    best = problem.state.vec.CreateVector()  # the round's state of smallest steady residual
+    best_residual, best_step = np.inf, first_step
+
+    def back_to_best(residual: float) -> bool:
+        """Return to the best state if ``residual`` (the steady residual of the current
+        state) is too far above it; whether it did."""
+        nonlocal dtau, prev
+        if not residual > GROWTH_LIMIT * best_residual:
+            return False
+        problem.state.vec.data = best
+        dtau, prev = min(dtau, best_step) / 4, None
+        problem.log(f"{label}: steady residual {residual:.3e}, above {GROWTH_LIMIT:g}x the round's best "
+                    f"{best_residual:.3e}: back to that state, dtau {dtau:.2g}")
+        return True
+
     try:
         for _ in range(max_steps):
             problem.old_fluidity.vec.data = problem.state.components[G_].vec
@@ -76,24 +91,22 @@ def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: i
             saved.data = problem.state.vec
             try:
                 rec = augmented.solve(label=f"{label}[dtau={dtau:.2g}]", max_iterations=1, require_convergence=False)
-            except ConvergenceError:
+            except ConvergenceError as exc:
                 problem.state.vec.data = saved  # a failed pseudo step is retried four times shorter
-                dtau /= 4
+                if not (exc.residual_history and back_to_best(exc.residual_history[0])):
+                    dtau /= 4
                 if dtau < 1e-6 * first_step:
                     raise
                 continue
-            start = rec.residual_history[0]  # the steady residual of the last step's state
-            if last_start is not None and not start <= GROWTH_LIMIT * last_start[0]:
-                problem.state.vec.data = last  # undo the last step as well as this one
-                dtau, last_start, prev = last_start[1] / 4, None, None
-                problem.log(f"{label}: steady residual {start:.3e} after the last step, above {GROWTH_LIMIT:g}x its "
-                            f"start: undone, dtau {dtau:.2g}")
+            total.merge(rec)  # counted even if the state is abandoned below: the work was done
+            start = rec.residual_history[0]  # the steady residual of the state this step started from
+            if back_to_best(start):
                 if dtau < 1e-6 * first_step:
                     raise ConvergenceError(f"{label}: pseudo time could not reduce the residual", rec.residual_history)
                 continue
-            last.data = saved
-            last_start = (start, dtau)
-            total.merge(rec)
+            if start < best_residual:
+                best.data = saved
+                best_residual, best_step = start, dtau
             rho = rec.residual_history[-1]
             if rho < problem.run.solver.tolerance:  # converged in pseudo time: the steady solve finishes
                 break
