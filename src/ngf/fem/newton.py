@@ -268,13 +268,14 @@ class Newton:
         a direction refined to 4e-4 left the max residual at 0.42), at most
         ``REFINEMENT_ITERATIONS`` iterations, keeping the best direction found.
 
-        Why: PARDISO perturbs tiny pivots, and on the Q1/P0 saddle point (a zero pressure
-        block, viscosity contrasts of 1e3) its solve left a scaled residual of 3.8e-2 where
-        UMFPACK's reached 1e-15 (docs/results/q1/). The perturbed factors still precondition
-        the exact Jacobian well: a few GMRES iterations recover the direction, at the cost of
-        a triangular solve each, where UMFPACK's own factorization of a Q1 Jacobian took 20x
-        PARDISO's. For a solve that is already accurate the check costs one matrix-vector
-        product. Returns the note for the Newton log ('' when no refinement was needed).
+        Why: a direct solve is not always exact. The Q1/P0 Jacobian is factorized with its
+        pressure block shifted (:mod:`ngf.fem.saddle`), so its solve is accurate only to about
+        the shift (3.4e-8 measured), and PARDISO perturbs tiny pivots anywhere. GMRES on the
+        exact Jacobian with those factors recovers the direction in a few iterations, a
+        triangular solve each (2 for the shifted Q1 Stokes start, docs/results/q1/
+        linear-solver.md). For a solve that is already accurate the check costs one
+        matrix-vector product. Returns the note for the Newton log ('' when no refinement was
+        needed).
         """
         res, free = self._res, self.free
         check = res.CreateVector()
