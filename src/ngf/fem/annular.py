@@ -214,7 +214,7 @@ def steady_newton(run, mesh, disc: SteadyDiscretization, state, log=print) -> Ca
 
     space = state.space
     settings = run.solver
-    element = Element(getattr(run, "element", "p2"))
+    zero_block = Element(getattr(run, "element", "p2")).zero_pressure_block(space, [disc.pressure])
     q = space.components[disc.pressure].TestFunction()
     pressure_mass = LinearForm(disc.weight * q * dx).Assemble().vec.FV().NumPy().copy()
     fixed = {disc.pressure: pressure_mass, **({} if disc.multiplier is None else {disc.multiplier: 1.0})}
@@ -231,7 +231,7 @@ def steady_newton(run, mesh, disc: SteadyDiscretization, state, log=print) -> Ca
         if form is None:
             form = disc.residual_form(space, disc.law(material, regularization, run.wall_speed), outer_length)
         newton = Newton(form, state, space.FreeDofs(), scale_rows, settings, admissible, log,
-                        shifted_pressure=element.zero_pressure_block(space, [disc.pressure]))
+                        shifted_pressure=zero_block)
         return newton.solve(label=label or f"newton[g_min={regularization.fluidity_floor:.1e}]")
 
     newton_at.outer_length = outer_length

@@ -19,8 +19,9 @@ an estimate of the Schur complement, and let GMRES on the exact Jacobian
 scale in each pressure row (so the shift neither cancels it nor depends on the viscosity's
 local level). With ``eps = 1e-8`` the shifted solve's residual was 3.4e-8 and two GMRES
 iterations took it to 2e-15, the direction equal to UMFPACK's to 6e-13 (1e-10 to 1e-2 all
-worked, 1 to 8 iterations; measured in the same file). The matrix is restored after the factorization: Newton's residual and GMRES's products
-see the exact Jacobian, so the converged state is the unshifted problem's.
+worked, 1 to 8 iterations; measured in the same file). The matrix is restored after the
+factorization: Newton's residual and GMRES's products see the exact Jacobian, so the
+converged state is the unshifted problem's.
 """
 
 from __future__ import annotations
@@ -38,12 +39,13 @@ def _csr(matrix):
     return np.asarray(values), np.asarray(columns).astype(np.int64), np.asarray(starts).astype(np.int64)
 
 
-def schur_diagonal(matrix, pressure: np.ndarray, free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def schur_diagonal(matrix, pressure: np.ndarray, free: np.ndarray, csr=None) -> tuple[np.ndarray, np.ndarray]:
     """``(positions, S)``: the positions of the pressure unknowns' diagonal entries in the
-    matrix's value array and ``S_i`` of the module docstring (free non-pressure ``j`` only)."""
+    matrix's value array and ``S_i`` of the module docstring (free non-pressure ``j`` only).
+    ``csr``: the matrix's :func:`_csr` views, if the caller has them already."""
     import scipy.sparse as sp
 
-    values, columns, starts = _csr(matrix)
+    values, columns, starts = _csr(matrix) if csr is None else csr
     n = matrix.height
     J = sp.csr_matrix((values, columns, starts), shape=(n, matrix.width))
     diagonal = J.diagonal()
@@ -52,12 +54,12 @@ def schur_diagonal(matrix, pressure: np.ndarray, free: np.ndarray) -> tuple[np.n
     inverse_diagonal = np.zeros(n)
     usable = other & (diagonal != 0)
     inverse_diagonal[usable] = 1.0 / diagonal[usable]
-    rows, transposed = J[pressure], J.T.tocsr()[pressure]
-    S = -np.asarray(rows.multiply(transposed).multiply(inverse_diagonal[None, :]).sum(axis=1)).ravel()
-    rows = np.repeat(np.arange(n), np.diff(starts))
-    on_diagonal = np.flatnonzero(rows == columns)
+    pressure_rows, pressure_columns = J[pressure], J.T.tocsr()[pressure]
+    S = -np.asarray(pressure_rows.multiply(pressure_columns).multiply(inverse_diagonal[None, :]).sum(axis=1)).ravel()
+    row_of_entry = np.repeat(np.arange(n), np.diff(starts))
+    on_diagonal = np.flatnonzero(row_of_entry == columns)
     position_of = np.full(n, -1, dtype=np.int64)
-    position_of[rows[on_diagonal]] = on_diagonal
+    position_of[row_of_entry[on_diagonal]] = on_diagonal
     positions = position_of[pressure]
     if np.any(positions < 0):
         raise RuntimeError("a pressure unknown has no diagonal entry in the matrix pattern")
@@ -73,8 +75,9 @@ def shifted(matrix, pressure: np.ndarray | None, free: np.ndarray, eps: float = 
     if pressure is None:
         yield
         return
-    values = _csr(matrix)[0]
-    positions, S = schur_diagonal(matrix, pressure, free)
+    csr = _csr(matrix)
+    values = csr[0]
+    positions, S = schur_diagonal(matrix, pressure, free, csr)
     saved = values[positions].copy()
     values[positions] = saved + eps * S
     try:
