@@ -204,22 +204,18 @@ def test_the_floor_walk_halves_by_newton_before_pseudo_time(monkeypatch):
     assert halving_fails.regularization.fluidity_floor == pytest.approx(1e-4)
 
 
-def test_pseudo_time_goes_back_to_its_best_state_when_the_residual_is_thrown_up():
-    """``_pseudo_time_round`` on a fake one-unknown problem whose steady residual is ``|x|``:
-    the steps take ``x`` 1 -> 2 (kept: 2 <= 4 x 1, the best so far) -> 50; at the next step's
-    start the residual 50 is above ``GROWTH_LIMIT`` x the best (1), so the round goes back to
-    ``x = 1`` with a quarter of the shorter step; it then converges. Without the guard the
-    round would go on from 50 (the granular disc's 1.1 -> 13.5 -> 53 -> 6.7e3)."""
+def _pseudo_time_fake(after):
+    """A fake one-unknown problem for ``_pseudo_time_round`` whose steady residual is ``|x|``;
+    each pseudo step takes ``x`` to the next value of ``after``. Returns the problem, ``x``
+    and the lists of each step's start, ``dtau`` and the log."""
     from ngsolve.la import BaseVector
-
-    from ngf.fem import pseudo_time
 
     x = BaseVector(1)
     x[0] = 1.0
     fluidity = BaseVector(1)
     fluidity[:] = 0.0
     starts, steps, messages = [], [], []
-    after = iter([2.0, 50.0, 7.0, 0.0])  # where each step takes x
+    after = iter(after)
 
     class Parameter:
         def __init__(self):
@@ -256,8 +252,64 @@ def test_pseudo_time_goes_back_to_its_best_state_when_the_residual_is_thrown_up(
 
             return Augmented()
 
-    pseudo_time._pseudo_time_round(Problem(), first_step=0.1, max_steps=10, label="ptc")
+    return Problem(), x, starts, steps, messages
+
+
+def test_pseudo_time_goes_back_to_its_best_state_when_the_residual_is_thrown_up():
+    """The steps take ``x`` 1 -> 2 (kept: 2 <= 4 x 1, the best so far) -> 50; at the next
+    step's start the residual 50 is above ``GROWTH_LIMIT`` x the best (1), so the round goes
+    back to ``x = 1`` with a quarter of the shorter step; it then converges. Without the guard
+    the round would go on from 50 (the granular disc's 1.1 -> 13.5 -> 53 -> 6.7e3)."""
+    from ngf.fem import pseudo_time
+
+    problem, x, starts, steps, messages = _pseudo_time_fake([2.0, 50.0, 7.0, 0.0])
+    pseudo_time._pseudo_time_round(problem, first_step=0.1, max_steps=10, label="ptc")
     assert starts == [1.0, 2.0, 50.0, 1.0]  # back to the best state, x = 1
     assert steps[3] == pytest.approx(min(steps[2], steps[0]) / 4)
     assert any("back to that state" in m for m in messages)
     assert x[0] == 0.0
+
+
+def test_the_pseudo_time_guard_gives_way_when_every_step_from_the_best_state_jumps():
+    """From the best state (``x = 1``) every first step jumps to 5, whatever ``dtau`` (the Q1
+    granular disc on the paper geometry: 0.114 -> 0.624 down to ``dtau`` 3.5e-8): after
+    ``GROWTH_RETRIES`` returns the round goes on from the jump, and then converges."""
+    from ngf.fem import pseudo_time
+
+    assert pseudo_time.GROWTH_RETRIES == 2
+    problem, x, starts, steps, messages = _pseudo_time_fake([5.0, 9.0, 5.0, 9.0, 5.0, 3.0, 0.0])  # 9: steps undone
+    pseudo_time._pseudo_time_round(problem, first_step=0.1, max_steps=10, label="ptc")
+    assert starts == [1.0, 5.0, 1.0, 5.0, 1.0, 5.0, 3.0]  # two returns, then on from 5
+    assert sum("back to that state" in m for m in messages) == 2
+    assert any("going on from this state" in m for m in messages)
+    assert x[0] == 0.0
+
+
+def test_a_step_starting_far_above_the_last_one_s_residual_is_halved_unsolved():
+    """``reject_factor``: the beta path's step to 1 starts 1e3-1e5 times above the last step's
+    residual and fails after several factorizations; with the factor such a step is failed at
+    its first residual (``newton.first_residual_limit``) and halved like a failed one."""
+    from ngf.fem import newton as nw
+
+    def first_residual(s):  # steep near 1, as the pressure factor 1 + beta (P - 1) is
+        return 1.0 / (1.01 - s) ** 2
+
+    tried, solved = [], []
+
+    def solve_at(s):
+        tried.append(round(s, 6))
+        limit = nw._FIRST_RESIDUAL_LIMIT.get()
+        nw._FIRST_RESIDUAL_LIMIT.set(None)  # what Newton does: the limit is the first solve's
+        if limit is not None and first_residual(s) > limit:
+            raise ConvergenceError("first residual above the limit", [first_residual(s)])
+        solved.append(round(s, 6))
+        return NewtonRecord(residual_history=[first_residual(s)])
+
+    follow_path(solve_at, _State(), 0.0, 1.0, first_step=0.25, min_step=1 / 512, log=lambda m: None,
+                reject_factor=100.0)
+    # 1.0 starts at 1e4, above 100x the step to 0.75 (15) and to 0.875 (55), not to 0.9375 (190)
+    assert tried == [0.0, 0.25, 0.5, 0.75, 1.0, 0.875, 1.0, 0.9375, 1.0]
+    assert solved == [0.0, 0.25, 0.5, 0.75, 0.875, 0.9375, 1.0]
+    tried.clear(), solved.clear()
+    follow_path(solve_at, _State(), 0.0, 1.0, first_step=0.25, min_step=1 / 512, log=lambda m: None)
+    assert solved == [0.0, 0.25, 0.5, 0.75, 1.0]  # without the factor every step is solved

@@ -106,3 +106,24 @@ def test_pardiso_without_mkl_is_an_input_error(monkeypatch):
     assert nw.linear_solver("auto") == "umfpack"
     with pytest.raises(InputError, match="solver.linear_solver.*pip install mkl"):
         nw.linear_solver("pardiso")
+
+
+def test_a_solve_above_its_first_residual_limit_gives_up_before_factorizing():
+    """``first_residual_limit`` (continuation steps known to fail from far away): the first
+    solve inside gives up at its first residual, having factorized nothing and left the
+    state as it was; the limit is that solve's alone, so the next one converges."""
+    from ngf.fem import newton as nw
+
+    newton, gf = problem()
+    first = newton.residual_norms(np.ones(int(sum(newton.free))))[0]  # unscaled: only a bound
+    before = nw.TOTALS["factorizations"]
+    with nw.first_residual_limit(1e-12):
+        with pytest.raises(ConvergenceError, match="first residual .* above the limit 1.000e-12") as exc:
+            newton.solve()
+        assert nw.TOTALS["factorizations"] == before and len(exc.value.residual_history) == 1
+        assert not np.any(gf.vec.FV().NumPy()) and first > 0
+        rec = newton.solve()  # the limit was spent by the first solve
+    assert rec.converged and rec.factorizations >= 2
+    with nw.first_residual_limit(10 * exc.value.residual_history[0]):  # a start below it is solved
+        gf.vec[:] = 0.0
+        assert newton.solve().converged

@@ -114,8 +114,9 @@ def transient(element, wall, outer):
              "pressure_oscillation": pressure_oscillation(out.cell.pressure), "seconds": time.perf_counter() - t0})
 
 
-def _drag_mesh(h):
-    return {"intruder_size": h, "wall_size": 0.5 * h / 0.3, "outer_size": 3.0 * h / 0.3, "grading": 0.3, "curve_order": 3}
+def _drag_mesh(h, curve=3):
+    return {"intruder_size": h, "wall_size": 0.5 * h / 0.3, "outer_size": 3.0 * h / 0.3, "grading": 0.3,
+            "curve_order": curve}
 
 
 def drag(element, h, *speeds):
@@ -125,7 +126,9 @@ def drag(element, h, *speeds):
     used to add here after the translation start is, since issue 15, step 2 of ngf's
     ``cold_drag_solve`` (``intruder_paths.frozen_stokes_start``); rows of raw.jsonl from
     before that commit with ``"start": "translation"`` are the old cold start, rows from
-    after it are ``"start": "cold_drag_solve"`` (or ``V0``)."""
+    after it are ``"start": "cold_drag_solve"`` (or ``V0``). ``curve=1`` (P2 only): straight
+    boundary edges, the ring a polygon as Q1's is (default 3, ngf's curved boundaries); rows
+    without ``curve_order`` are at 3."""
     from ngf import api
     from ngf.fem import intruder_probes as probes
     from ngf.fem.elements import pressure_oscillation
@@ -137,8 +140,9 @@ def drag(element, h, *speeds):
     start = options.get("start", "cold_drag_solve")
     start = "cold_drag_solve" if start == "stokes" else start
     interior = options.get("interior", "filled")
+    curve = int(options.get("curve", 3))
     speeds = [float(s) for s in speeds if "=" not in s]
-    run = api.intruder_run(L=8.0, speed=1e-2, mesh_settings=_drag_mesh(h), geometry={**SMALL, "diameter": 2.0},
+    run = api.intruder_run(L=8.0, speed=1e-2, mesh_settings=_drag_mesh(h, curve), geometry={**SMALL, "diameter": 2.0},
                            element=element, intruder_fluidity=interior, solver={"progress": True})
     t0 = time.perf_counter()
     pb = IntruderProblem(run, speed_scale=1e-2, log=_log)
@@ -151,7 +155,8 @@ def drag(element, h, *speeds):
         if v != first:
             walk_speed(pb, v)
         f = probes.forces(pb)
-        _append({"case": "drag", "element": element, "interior": interior, "intruder_size": h, "speed": v, "start": start, "elements": pb.mesh.ne,
+        _append({"case": "drag", "element": element, "interior": interior, "intruder_size": h, "speed": v, "start": start,
+                 **({"curve_order": curve} if curve != 3 else {}), "elements": pb.mesh.ne,
                  "dofs": pb.space.ndof, "force": f["multiplier"], "force_checks": f, **probes.extremes(pb),
                  "pressure_oscillation": pressure_oscillation(pb.state.components[1], "granular"),
                  "newton_iterations": pb.record.iterations, "factorizations": pb.record.factorizations, "seconds": time.perf_counter() - t0})

@@ -12,7 +12,7 @@ from typing import Callable, ContextManager
 import numpy as np
 
 from ..errors import ConvergenceError
-from .newton import NewtonRecord
+from .newton import NewtonRecord, first_residual_limit
 
 # A step may stretch by this fraction to reach the target: the alternative is a sliver of a
 # last step, which costs a whole Newton solve (4 iterations for a 0.014 P_a D remainder in the
@@ -32,6 +32,7 @@ def follow_path(
     predictor: bool = False,
     intermediate: Callable[[], ContextManager] | None = None,
     max_failures: int | None = None,
+    reject_factor: float | None = None,
 ) -> NewtonRecord:
     """Solve at parameters from ``start`` to ``stop`` (inclusive), adaptively.
 
@@ -57,6 +58,14 @@ def follow_path(
     crawls without ever reaching ``min_step`` (the cold creep force path at ``L/d = 40``: nine
     failed steps in 52 min; at ``mu_s = 0.2``: three in 50 min, docs/envelope.md); a caller
     with a better path for the rest of the way sets it.
+
+    ``reject_factor``: a step whose first scaled residual is above ``reject_factor`` times
+    that of the last accepted step is failed before its first factorization
+    (:func:`ngf.fem.newton.first_residual_limit`) and halved like any failed step. ``solve_at``
+    must then start with its Newton solve (a pseudo-time fallback inside it would take the
+    rejection for a Newton failure). Why, by measurement (docs/benchmarks.md, "The first
+    residual"): the pressure-coupling step ``beta`` 0.75 -> 1 of the P2 cold drag solve
+    starts at residuals 1e3-1e5 times the last step's and fails after 5-7 factorizations.
     """
     relax = intermediate or contextlib.nullcontext
 
@@ -67,7 +76,7 @@ def follow_path(
             return solve_at(s)
 
     total = NewtonRecord()
-    failures = 0
+    failures, reference = 0, None  # reference: the first residual of the last accepted step
     saved = state.vec.CreateVector()
     previous, s_prev = (state.vec.CreateVector(), None) if predictor else (None, None)
     direction = np.sign(stop - start) or 1.0
@@ -80,8 +89,11 @@ def follow_path(
             factor = (trial - s) / (s - s_prev)
             state.vec.data += factor * saved
             state.vec.data -= factor * previous
+        limit = None if reject_factor is None or reference is None else reject_factor * reference
         try:
-            total.merge(solve_at_(trial))
+            with first_residual_limit(limit):
+                rec = solve_at_(trial)
+            total.merge(rec)
         except ConvergenceError as exc:
             state.vec.data = saved
             step = abs(trial - s) / 2  # half the distance that failed (the last step may be short)
@@ -96,6 +108,7 @@ def follow_path(
             continue
         if predictor:
             previous.data, s_prev = saved, s
+        reference = rec.residual_history[0] if rec.residual_history else reference
         s, step = trial, min(1.5 * step, abs(first_step))
     return total
 

@@ -21,6 +21,7 @@ from .pseudo_time import newton_else_pseudo_transient, solve_pseudo_transient
 
 COLD_FLUIDITY_FLOOR = 1e-3  # relative floor of cold solves; lower floors are reached by continuation
 FLOOR_NEWTON_FAILURES = 2  # failed Newton steps of the floor walk before pseudo time (floor_walk)
+BETA_REJECT_FACTOR = 100.0  # a beta step starting 100x above the last one's residual is halved unsolved
 
 
 def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
@@ -134,7 +135,8 @@ def pressure_coupling_path(problem: IntruderProblem) -> NewtonRecord:
         return problem.newton(problem.form()).solve(label=f"beta={beta:.3f}")
 
     total.merge(follow_path(at, problem.state, 0.0, 1.0, first_step=0.25, min_step=1 / 512, log=problem.log,
-                            intermediate=lambda: problem.relaxed(problem.run.solver.path_tolerance)))
+                            intermediate=lambda: problem.relaxed(problem.run.solver.path_tolerance),
+                            reject_factor=BETA_REJECT_FACTOR))
     return total
 
 

@@ -10,6 +10,8 @@ where the viscosity is ``P/g_min``, would dominate any plain norm.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -28,6 +30,23 @@ TOTALS = {"factorizations": 0, "pattern_reuses": 0, "assemblies": 0, "assembly":
           "solve": 0.0, "krylov_directions": 0, "krylov_iterations": 0, "krylov": 0.0, "refinements": 0}
 REFINEMENT_ITERATIONS = 40  # GMRES iterations refining an inaccurate direct solve (Newton._refined)
 REFINEMENT_TOLERANCE = 1e-10  # the relative scaled linear residual a refined direct solve is taken to
+
+# The first scaled residual above which the next Newton solve gives up before it factorizes
+# (``first_residual_limit``); ``None``: no limit.
+_FIRST_RESIDUAL_LIMIT: contextvars.ContextVar = contextvars.ContextVar("first_residual_limit", default=None)
+
+
+@contextlib.contextmanager
+def first_residual_limit(limit: float | None):
+    """Inside, the *first* Newton solve that starts gives up (``ConvergenceError``, one
+    assembly and no factorization spent) if its initial scaled residual is above ``limit``;
+    solves nested in it or after it are not limited. For continuation steps that are known to
+    fail from such a start (``continuation.follow_path``, ``reject_factor``)."""
+    token = _FIRST_RESIDUAL_LIMIT.set(limit)
+    try:
+        yield
+    finally:
+        _FIRST_RESIDUAL_LIMIT.reset(token)
 
 
 def linear_solver(name: str) -> str:
@@ -321,6 +340,8 @@ class Newton:
         dx = x.CreateVector()
         x_old = x.CreateVector()
         scale = None
+        limit = _FIRST_RESIDUAL_LIMIT.get()
+        _FIRST_RESIDUAL_LIMIT.set(None)  # the limit is this solve's alone
         for it in range(cap + 1):
             if it == cap and not require_convergence:
                 return rec  # the last step's residual is recorded; no need to reassemble
@@ -336,6 +357,10 @@ class Newton:
                 self.log(f"{label} it 0: residual {rho:.3e}")
             if not np.isfinite(rho):
                 raise ConvergenceError(f"{label}: residual is not finite", rec.residual_history)
+            if it == 0 and limit is not None and rho > limit:
+                self.log(f"{label}: first residual {rho:.3e} above the step's limit {limit:.3e}; not started")
+                raise ConvergenceError(f"{label}: first residual {rho:.3e} above the limit {limit:.3e}",
+                                       rec.residual_history)
             if rho < s.tolerance:
                 rec.converged, rec.final_residual = True, rho
                 return rec

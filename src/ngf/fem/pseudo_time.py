@@ -49,6 +49,7 @@ def solve_pseudo_transient(problem: IntruderProblem, first_step: float = 0.1, ma
 
 
 GROWTH_LIMIT = 4.0  # a pseudo-time state whose steady residual is this many times the round's best is undone
+GROWTH_RETRIES = 2  # returns to the same best state before the guard gives way (_pseudo_time_round)
 
 
 def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: int, label: str) -> NewtonRecord:
@@ -64,20 +65,34 @@ def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: i
     (reduced cell; Q1 at 0.15 d, P2 at 0.1 d; docs/results/q1/README.md (4b)): accepted steps
     took the steady residual 1.1 -> 13.5 -> 53 -> 6.7e3, or 3.1 -> 12 -> 30 -> 231 in steps each
     under 4x, after which no step down to ``dtau`` 1e-7 found a decrease.
+
+    After ``GROWTH_RETRIES`` returns to the same best state, the next excursion is kept and
+    the round goes on from it (the guard gives way). Why: the rise is then not the step's
+    length. Measured (Q1 granular disc, paper geometry at 0.17 d; P2 with a polygonal ring at
+    0.2 d; docs/results/q1/README.md (6)): from the best state every first step, ``dtau``
+    down to 3.5e-8, took the steady residual 0.114 -> 0.624, and the round failed after 12
+    returns; P2 at 0.1 d needed two consecutive returns and then went on from the best state.
     """
     total = NewtonRecord()
     augmented = problem.newton(problem.form(pseudo_time=True))
     dtau, prev = first_step, None
     saved = problem.state.vec.CreateVector()
     best = problem.state.vec.CreateVector()  # the round's state of smallest steady residual
-    best_residual, best_step = np.inf, first_step
+    best_residual, best_step, returns = np.inf, first_step, 0
 
     def back_to_best(residual: float) -> bool:
         """Return to the best state if ``residual`` (the steady residual of the current
-        state) is too far above it; whether it did."""
-        nonlocal dtau, prev
+        state) is too far above it, unless it has done so ``GROWTH_RETRIES`` times in a row;
+        whether it did."""
+        nonlocal dtau, prev, returns, best_residual
         if not residual > GROWTH_LIMIT * best_residual:
             return False
+        if returns >= GROWTH_RETRIES:
+            problem.log(f"{label}: steady residual {residual:.3e} again after {returns} returns to the best "
+                        f"state ({best_residual:.3e}): not the step's length; going on from this state")
+            best_residual, returns = np.inf, 0  # the round's best is searched afresh from here
+            return False
+        returns += 1
         problem.state.vec.data = best
         dtau, prev = min(dtau, best_step) / 4, None
         problem.log(f"{label}: steady residual {residual:.3e}, above {GROWTH_LIMIT:g}x the round's best "
@@ -106,7 +121,7 @@ def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: i
                 continue
             if start < best_residual:
                 best.data = saved
-                best_residual, best_step = start, dtau
+                best_residual, best_step, returns = start, dtau, 0
             rho = rec.residual_history[-1]
             if rho < problem.run.solver.tolerance:  # converged in pseudo time: the steady solve finishes
                 break
