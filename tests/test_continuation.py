@@ -270,19 +270,20 @@ def test_pseudo_time_goes_back_to_its_best_state_when_the_residual_is_thrown_up(
     assert x[0] == 0.0
 
 
-def test_the_pseudo_time_guard_gives_way_when_every_step_from_the_best_state_jumps():
+def test_a_pseudo_time_round_ends_at_its_best_state_when_every_step_from_it_jumps():
     """From the best state (``x = 1``) every first step jumps to 5, whatever ``dtau`` (the Q1
     granular disc on the paper geometry: 0.114 -> 0.624 down to ``dtau`` 3.5e-8): after
-    ``GROWTH_RETRIES`` returns the round goes on from the jump, and then converges."""
+    ``GROWTH_RETRIES`` returns the round ends at the best state, for the caller's Newton and
+    next round, instead of shrinking ``dtau`` until it gives up."""
     from ngf.fem import pseudo_time
 
     assert pseudo_time.GROWTH_RETRIES == 2
-    problem, x, starts, steps, messages = _pseudo_time_fake([5.0, 9.0, 5.0, 9.0, 5.0, 3.0, 0.0])  # 9: steps undone
-    pseudo_time._pseudo_time_round(problem, first_step=0.1, max_steps=10, label="ptc")
-    assert starts == [1.0, 5.0, 1.0, 5.0, 1.0, 5.0, 3.0]  # two returns, then on from 5
+    problem, x, starts, steps, messages = _pseudo_time_fake([5.0, 9.0] * 5)  # 9: steps undone
+    pseudo_time._pseudo_time_round(problem, first_step=0.1, max_steps=20, label="ptc")
+    assert starts == [1.0, 5.0, 1.0, 5.0, 1.0, 5.0]  # two returns, the third ends the round
     assert sum("back to that state" in m for m in messages) == 2
-    assert any("going on from this state" in m for m in messages)
-    assert x[0] == 0.0
+    assert any("the round ends at that state" in m for m in messages)
+    assert x[0] == 1.0 and problem.inverse_step.value == 0.0
 
 
 def test_a_step_starting_far_above_the_last_one_s_residual_is_halved_unsolved():

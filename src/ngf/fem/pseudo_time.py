@@ -66,12 +66,13 @@ def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: i
     took the steady residual 1.1 -> 13.5 -> 53 -> 6.7e3, or 3.1 -> 12 -> 30 -> 231 in steps each
     under 4x, after which no step down to ``dtau`` 1e-7 found a decrease.
 
-    After ``GROWTH_RETRIES`` returns to the same best state, the next excursion is kept and
-    the round goes on from it (the guard gives way). Why: the rise is then not the step's
-    length. Measured (Q1 granular disc, paper geometry at 0.17 d; P2 with a polygonal ring at
-    0.2 d; docs/results/q1/README.md (6)): from the best state every first step, ``dtau``
-    down to 3.5e-8, took the steady residual 0.114 -> 0.624, and the round failed after 12
-    returns; P2 at 0.1 d needed two consecutive returns and then went on from the best state.
+    After ``GROWTH_RETRIES`` returns to the same best state the round ends there: the rise is
+    then not the step's length, and the caller's Newton and next round (``dtau`` back at
+    ``first_step``) start from that state. Measured (docs/results/q1/README.md (6)): the Q1
+    granular disc on the paper geometry at 0.17 d went back 12 times from 0.114 to 0.624,
+    ``dtau`` down to 3.5e-8, and failed all rounds at the smallest ``dtau``; going on from the
+    rise instead (a variant not kept) took the Q1 disc at 0.15 d on the reduced cell 0.46 ->
+    5.9 -> 82 -> 1.6e3.
     """
     total = NewtonRecord()
     augmented = problem.newton(problem.form(pseudo_time=True))
@@ -82,18 +83,17 @@ def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: i
 
     def back_to_best(residual: float) -> bool:
         """Return to the best state if ``residual`` (the steady residual of the current
-        state) is too far above it, unless it has done so ``GROWTH_RETRIES`` times in a row;
-        whether it did."""
-        nonlocal dtau, prev, returns, best_residual
+        state) is too far above it; whether it did. The ``GROWTH_RETRIES + 1``-th return to
+        the same best state ends the round (``_RoundOver``)."""
+        nonlocal dtau, prev, returns
         if not residual > GROWTH_LIMIT * best_residual:
             return False
+        problem.state.vec.data = best
         if returns >= GROWTH_RETRIES:
             problem.log(f"{label}: steady residual {residual:.3e} again after {returns} returns to the best "
-                        f"state ({best_residual:.3e}): not the step's length; going on from this state")
-            best_residual, returns = np.inf, 0  # the round's best is searched afresh from here
-            return False
+                        f"state ({best_residual:.3e}): not the step's length; the round ends at that state")
+            raise _RoundOver
         returns += 1
-        problem.state.vec.data = best
         dtau, prev = min(dtau, best_step) / 4, None
         problem.log(f"{label}: steady residual {residual:.3e}, above {GROWTH_LIMIT:g}x the round's best "
                     f"{best_residual:.3e}: back to that state, dtau {dtau:.2g}")
@@ -130,9 +130,15 @@ def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: i
             prev = rho
             if dtau >= 1e8:
                 break
+    except _RoundOver:
+        pass
     finally:
         problem.inverse_step.Set(0.0)
     return total
+
+
+class _RoundOver(Exception):
+    """The pseudo-time round ends at its best state (``_pseudo_time_round``)."""
 
 
 def newton_else_pseudo_transient(problem: IntruderProblem, label: str) -> NewtonRecord:
