@@ -18,6 +18,7 @@ from .newton import NewtonRecord, first_residual_limit
 # last step, which costs a whole Newton solve (4 iterations for a 0.014 P_a D remainder in the
 # benchmark creep path, docs/benchmarks.md).
 STRETCH = 0.125
+GROWTH = 1.5  # a step that converged lets the next one grow by this factor (up to first_step)
 
 
 def follow_path(
@@ -37,7 +38,7 @@ def follow_path(
     """Solve at parameters from ``start`` to ``stop`` (inclusive), adaptively.
 
     ``solve_at(s)`` runs Newton at parameter ``s`` from the current ``state``. A failed step is
-    halved (down to ``min_step``), a success lets the next step grow by 1.5 (up to
+    halved (down to ``min_step``), a success lets the next step grow by ``GROWTH`` (up to
     ``first_step``); a step within ``STRETCH`` of the remaining distance goes to ``stop``.
     The first step is ``initial_step`` if given (a path known to be stiff at its start), else
     ``first_step``. ``start`` must already be solvable from the initial state.
@@ -109,7 +110,7 @@ def follow_path(
         if predictor:
             previous.data, s_prev = saved, s
         reference = rec.residual_history[0] if rec.residual_history else reference
-        s, step = trial, min(1.5 * step, abs(first_step))
+        s, step = trial, min(GROWTH * step, abs(first_step))
     return total
 
 
