@@ -4,7 +4,8 @@ going, the history rows of its checkpoint) and writes NAME.{csv,png} here.
 
     python paper_drag_figure.py RUN_DIR                      # the rigid disc, coarse (paper-coarse-drag-1e-6)
     python paper_drag_figure.py RUN_DIR --material           # the granular disc, 0.17 d (paper-coarse017-material-drag-1e-6)
-    python paper_drag_figure.py RUN_DIR --compressed         # the same after the compress step, beside the uniform start
+    python paper_drag_figure.py RUN_DIR --compressed         # the same after the compress step (RUN_DIR: V = 1e-6),
+                                                             # beside the uniform start and the committed 1e-7 run
 """
 import csv
 import json
@@ -24,7 +25,8 @@ CASES = {  # name, steady drag at 1e-6 on the same mesh, the run's label, the ti
            "granular disc, time-stepped from rest (uniform P_a)", "granular disc, L/d = 24, 0.17 d, V = 1e-6"),
 }
 CASES["compressed"] = ("paper-coarse017-material-compressed-drag-1e-6", CASES[True][1],
-                       "granular disc, time-stepped after the compress step", CASES[True][3])
+                       "granular disc, time-stepped after the compress step, V = 1e-6",
+                       "granular disc, L/d = 24, 0.17 d (steady solver at V = 1e-6: black)")
 NAME, STEADY, LABEL, TITLE = CASES["compressed" if "--compressed" in sys.argv else "--material" in sys.argv]
 PAPER = 2.91  # the paper's F_c (ngf.studies constants)
 
@@ -44,10 +46,15 @@ with open(HERE / f"{NAME}.csv", "w", newline="") as fh:
         w.writerow([r["travel_over_d"], r["force_over_PaD"], r["fluidity_at_intruder"], r["time"]])
 fig, ax = plt.subplots(figsize=(6, 4))
 ax.semilogx(X, F, ".-", label=LABEL)
-if "--compressed" in sys.argv:  # the uniform start of the same case, as committed
+if "--compressed" in sys.argv:  # the uniform start of the same case, and the compressed one at 1e-7, as committed
     uniform = list(csv.DictReader(open(HERE / f"{CASES[True][0]}.csv")))
     ax.semilogx([float(r["travel_over_d"]) for r in uniform], [float(r["force_over_PaD"]) for r in uniform],
                 ".-", color="0.6", label=CASES[True][2])
+    slow = list(csv.DictReader(open(HERE / "paper-coarse017-material-compressed-drag-1e-7.history.csv")))
+    ax.semilogx([float(r["travel_over_d"]) for r in slow], [float(r["force_over_PaD"]) for r in slow],
+                ".-", color="C2", label="the same after the compress step, V = 1e-7")
+    ax.axhline(2.985612157, color="C2", ls="--", lw=0.8,  # docs/results/route/fig_route_drag.csv
+               label="steady solver, V = 1e-7: 2.9856")
 ax.axhline(STEADY, color="k", ls="--", label=f"steady solver {STEADY:.4f}")
 ax.axhline(PAPER, color="r", ls=":", label=f"paper F_c {PAPER}")
 ax.set_xlabel("intruder travel / d")
