@@ -15,9 +15,10 @@ hypothesis "no factor does" is refuted by a factor within 3 % of 2.91 (and 15 % 
 * **elasticity** (the time-stepped elasto-viscoplastic law of SPEC §7, from rest under the
   uniform ``P_a``, rigid disc, ``V = 1e-6`` to a travel of 0.1 d, :mod:`ngf.fem.histories`).
 
-Not run here, because on the paper geometry they do not finish in hours (``ROUTE_CASES``
-keeps them, and docs/results/transient/route.md their commands and partial runs): the
-decks' compress step first, and the granular disc time-stepped.
+Not run here (``ROUTE_CASES`` keeps them; docs/results/transient/route.md has their commands
+and committed runs): the decks' compress step first, and the granular disc time-stepped,
+from the uniform state (50 min at load 2-4) and after the compress step (12-23 min at 1e-6
+and 1e-7, 2026-12-22); `--full` is already over its time budget (issue 15).
 """
 
 from __future__ import annotations
