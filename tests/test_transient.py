@@ -106,6 +106,29 @@ def _phase(out, name):
     return [r for r in out.stepper.history.rows if r["phase"] == name]
 
 
+def test_the_force_ramp_raises_the_force_in_load_steps_and_yields_less(creep_hold):
+    """``ramp``: the force rises over the first 1.0 of the hold in ``RAMP_STAGES`` equal load
+    steps, each row at its stage's force, then is held; a ramped load yields a smaller patch
+    than the step load of ``creep_hold`` (the same case), and the hold ends at rest as there.
+    Why a ramp: the step load of 2.1825 on the paper geometry with the granular disc does not
+    converge at any step (docs/results/transient/route.md)."""
+    import math
+
+    from ngf.fem.histories import RAMP_STAGES
+
+    intruder = api.intruder_run(L=8.0, force=1.0, wall_speed=W, mesh_settings=SMALL_MESH, **SMALL, solver=QUIET)
+    out = intruder_history(transient_intruder_run(intruder, hold=100.0, ramp=1.0, travel=1e-4), log=lambda m: None)
+    hold = _phase(out, "hold")
+    for r in hold:
+        stage = min(math.ceil(RAMP_STAGES * r["time"] * (1 - 1e-9)), RAMP_STAGES)
+        assert r["force_over_PaD"] == pytest.approx(stage / RAMP_STAGES, rel=1e-8)
+    assert {min(math.ceil(RAMP_STAGES * r["time"] * (1 - 1e-9)), RAMP_STAGES) for r in hold} == set(
+        range(1, RAMP_STAGES + 1))  # every stage has its steps
+    peak, step_peak = (max(r["max_fluidity"] for r in rows) for rows in (hold, _phase(creep_hold[1], "hold")))
+    assert peak < step_peak
+    assert out.phases["hold"]["max_fluidity"] < 1e-4 * peak
+
+
 def test_hold_phase_no_creep_and_the_fluidity_dies_out(creep_hold):
     """Force held with the wall at rest. The sudden load yields a small patch at the intruder
     (measured: max g = 9e-5 at t = 0.01), which relaxes the stress concentration and dies out
@@ -209,6 +232,8 @@ def test_cli_writes_history_and_series(tmp_path):
     (["transient", "intruder", "--speed", "1e-4", "--element", "q2"], "element"),
     (["transient", "intruder", "--speed", "1e-4", "--element", "q1", "--intruder-interior", "material"], "element"),
     (["transient", "intruder", "--speed", "1e-4", "--hold", "10"], "hold"),
+    (["transient", "intruder", "--force", "1", "--wall-speed", "1e-5", "--hold", "10", "--ramp", "20"], "ramp"),
+    (["transient", "intruder", "--force", "1", "--wall-speed", "1e-5", "--hold", "10", "--ramp", "-1"], "ramp"),
     (["transient", "annular", "--shear-modulus", "-5"], "shear_modulus"),
     (["transient", "annular", "--steady-tolerance", "2"], "steady_tolerance"),
 ])

@@ -30,6 +30,9 @@ def add_parser(sub, output_args, intruder_common) -> None:
     ctl.add_argument("--force", type=float, help="F/(P_a D), > 0: creep, the wall turning after the hold")
     i.add_argument("--travel", type=float, default=1e-2, help="largest travel S t [d]: the intruder's in drag, the wall's in creep")
     i.add_argument("--hold", type=float, default=0.0, help="creep: time the force is held with the wall at rest")
+    i.add_argument("--ramp", type=float, default=0.0,
+                   help="creep: the first part of the hold over which the force rises in 16 equal load steps "
+                        "(default 0: applied at once)")
     i.add_argument("--intruder-interior", choices=("hole", "filled", "material"), default="filled",
                    help="the disc: a hole (zero fluidity flux), filled (rigid, fluidity solved inside; default), "
                         "material (granular, behind the ring that carries the normal constraint: the paper's)")
@@ -75,7 +78,8 @@ def command(args, api, solve_and_write, output_dir, intruder_sections) -> int:
     sections = intruder_sections(args)  # with the material and cell flags
     sections["intruder_fluidity"] = INTERIORS[args.intruder_interior]
     intruder = api.intruder_run(args.L, args.speed, args.force, args.wall_speed, args.mesh, **sections)
-    run = ta.transient_intruder_run(intruder, travel=args.travel, hold=args.hold, **_sections(args))
+    run = ta.transient_intruder_run(intruder, travel=args.travel, hold=args.hold, ramp=args.ramp,
+                                   **_sections(args))
     out = output_dir(args, "out/transient-intruder")
     return _checkpointed(args, solve_and_write, run, out,
                          lambda d: f"F/(P_a D) = {d['force_over_PaD']:.4f}, intruder speed {d['intruder_speed']:.4g} "

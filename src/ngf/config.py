@@ -526,8 +526,8 @@ class TransientIntruderRun(BaseModel):
 
     Drag (``intruder.speed``): the intruder moves at ``V`` from ``t = 0``, the wall at rest,
     until the force is steady or the intruder has travelled ``travel``. Creep
-    (``intruder.force`` with a wall speed): the force is applied with the wall at rest and
-    held for ``hold``; then the wall starts and the run goes on until the intruder speed is
+    (``intruder.force`` with a wall speed): the force is applied with the wall at rest (at
+    once, or over the first ``ramp`` of the hold) and held until ``hold``; then the wall starts and the run goes on until the intruder speed is
     steady or the wall has travelled ``travel``.
     """
 
@@ -537,6 +537,8 @@ class TransientIntruderRun(BaseModel):
     travel: float = Field(1e-2, gt=0, le=1e3, description="largest travel S t [d] (intruder in drag, wall in creep), in (0, 1000]")
     hold: float = Field(0.0, ge=0, le=1e12, description="creep: time the force is held with the wall at rest, "
                         "t sqrt(P_a/rho_s)/d, in [0, 1e12]")
+    ramp: float = Field(0.0, ge=0, le=1e12, description="creep: the first part of the hold, over which the force "
+                        "rises from 0 in RAMP_STAGES equal load steps (0: applied at once), in [0, hold]")
 
     @model_validator(mode="after")
     def _creep_needs_the_wall(self):
@@ -551,6 +553,12 @@ class TransientIntruderRun(BaseModel):
         if i.element == "q1" and i.intruder_fluidity == "material":
             raise out_of_range("intruder.element", "q1", "p2 with the granular disc in a time-stepped run: the Q1 "
                                "granular disc is verified in the steady solver only (docs/results/q1/README.md (4))")
+        return self
+
+    @model_validator(mode="after")
+    def _ramp_within_the_hold(self):
+        if self.ramp > self.hold:
+            raise out_of_range("ramp", self.ramp, f"[0, hold = {self.hold:g}]: the force rises during the hold")
         return self
 
     @model_validator(mode="after")

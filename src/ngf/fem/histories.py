@@ -4,9 +4,10 @@
   steady;
 * drag: the intruder moves at ``V`` from ``t = 0``, the wall at rest, until the force is
   steady (or a travel limit);
-* creep: the force ``F`` is applied with the wall at rest and held (the paper: "the intruder
-  does not creep, and the granular fluidity is zero everywhere"), then the wall starts and
-  the run goes on until the intruder speed is steady.
+* creep: the force ``F`` is applied with the wall at rest (at once, or in load steps over a
+  ``ramp``) and held (the paper: "the intruder does not creep, and the granular fluidity is
+  zero everywhere"), then the wall starts and the run goes on until the intruder speed is
+  steady.
 
 Each starts from the uniform state or the decks' elastic "compress" step
 (:meth:`~ngf.fem.transient.TimeStepper.compressed_start`). Each phase is one call of
@@ -194,6 +195,8 @@ def intruder_history(run: TransientIntruderRun, log=print, checkpoint=None) -> O
         pb.set_force(r.force)
         if run.hold > 0 and not resume.done("hold"):
             monitor.phase = "hold"
+            if run.ramp > 0:
+                _ramp(stepper, pb, r.force, run.ramp, monitor, hooks, run.stepping.first_step)
             stepper.advance(run.hold, monitor, "travel_over_d", None, on_step=hooks, since=0.0)
             out.phases["hold"] = _hold_summary(stepper, monitor)
             snap(stepper, force=True)
@@ -206,6 +209,25 @@ def intruder_history(run: TransientIntruderRun, log=print, checkpoint=None) -> O
         out.phases["creep"] = {"ended": ended, "time": stepper.time}  # the wall's start is a jump: first_step
     snap(stepper, force=True)
     return out
+
+
+RAMP_STAGES = 16  # equal load steps of the force ramp (TransientIntruderRun.ramp)
+
+
+def _ramp(stepper: TimeStepper, pb, force: float, ramp: float, monitor, hooks, first_step: float) -> None:
+    """The force raised from 0 to ``force`` over the time ``ramp``: ``RAMP_STAGES`` equal load
+    steps, each held to its share of the ramp and started afresh (``first_step``: a load step
+    is a jump). Why: on the paper geometry with the granular disc the step load 0 -> 2.1825
+    from the uniform state did not converge at any step (1e-7 down to 2.4e-11; its elastic
+    response does not depend on the step; docs/results/transient/route.md). A resumed run skips
+    the stages it has passed and goes on in its own with the checkpoint's step."""
+    for k in range(1, RAMP_STAGES + 1):
+        begin, end = ramp * (k - 1) / RAMP_STAGES, ramp * k / RAMP_STAGES
+        pb.set_force(force * k / RAMP_STAGES)
+        if stepper.time < end * (1 - 1e-12):
+            fresh = stepper.time <= begin * (1 + 1e-12)
+            stepper.advance(end, monitor, "travel_over_d", None, on_step=hooks, since=0.0,
+                            first_step=first_step if fresh else None)
 
 
 def _hold_summary(stepper: TimeStepper, monitor: IntruderMonitor) -> dict:
