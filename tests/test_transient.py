@@ -119,11 +119,13 @@ def test_the_force_ramp_raises_the_force_in_load_steps_and_yields_less(creep_hol
     intruder = api.intruder_run(L=8.0, force=1.0, wall_speed=W, mesh_settings=SMALL_MESH, **SMALL, solver=QUIET)
     out = intruder_history(transient_intruder_run(intruder, hold=100.0, ramp=1.0, travel=1e-4), log=lambda m: None)
     hold = _phase(out, "hold")
+
+    def stage(row):  # the load step a row's time falls in (the ramp is 1.0 long)
+        return min(math.ceil(RAMP_STAGES * row["time"] * (1 - 1e-9)), RAMP_STAGES)
+
     for r in hold:
-        stage = min(math.ceil(RAMP_STAGES * r["time"] * (1 - 1e-9)), RAMP_STAGES)
-        assert r["force_over_PaD"] == pytest.approx(stage / RAMP_STAGES, rel=1e-8)
-    assert {min(math.ceil(RAMP_STAGES * r["time"] * (1 - 1e-9)), RAMP_STAGES) for r in hold} == set(
-        range(1, RAMP_STAGES + 1))  # every stage has its steps
+        assert r["force_over_PaD"] == pytest.approx(stage(r) / RAMP_STAGES, rel=1e-8)
+    assert {stage(r) for r in hold} == set(range(1, RAMP_STAGES + 1))  # every stage has its steps
     peak, step_peak = (max(r["max_fluidity"] for r in rows) for rows in (hold, _phase(creep_hold[1], "hold")))
     assert peak < step_peak
     assert out.phases["hold"]["max_fluidity"] < 1e-4 * peak

@@ -527,8 +527,9 @@ class TransientIntruderRun(BaseModel):
     Drag (``intruder.speed``): the intruder moves at ``V`` from ``t = 0``, the wall at rest,
     until the force is steady or the intruder has travelled ``travel``. Creep
     (``intruder.force`` with a wall speed): the force is applied with the wall at rest (at
-    once, or over the first ``ramp`` of the hold) and held until ``hold``; then the wall starts and the run goes on until the intruder speed is
-    steady or the wall has travelled ``travel``.
+    once, or over the first ``ramp`` of the hold) and held until ``hold``; then the wall
+    starts and the run goes on until the intruder speed is steady or the wall has travelled
+    ``travel``.
     """
 
     model_config = _STRICT

@@ -49,7 +49,7 @@ def solve_pseudo_transient(problem: IntruderProblem, first_step: float = 0.1, ma
 
 
 GROWTH_LIMIT = 4.0  # a pseudo-time state whose steady residual is this many times the round's best is undone
-GROWTH_RETRIES = 2  # returns to the same best state before the guard gives way (_pseudo_time_round)
+GROWTH_RETRIES = 2  # returns to the same best state before the round ends there (_pseudo_time_round)
 
 
 def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: int, label: str) -> NewtonRecord:
