@@ -128,7 +128,9 @@ def drag(element, h, *speeds):
     before that commit with ``"start": "translation"`` are the old cold start, rows from
     after it are ``"start": "cold_drag_solve"`` (or ``V0``). ``curve=1`` (P2 only): straight
     boundary edges, the ring a polygon as Q1's is (default 3, ngf's curved boundaries); rows
-    without ``curve_order`` are at 3."""
+    without ``curve_order`` are at 3. ``interior_h=H``: the granular disc's interior meshed at
+    ``H`` (default: ngf's, the ring's size). Granular-disc rows carry the stress power of the
+    bed and of the disc (``intruder_probes.dissipation``), from 2026-12-22 on."""
     from ngf import api
     from ngf.fem import intruder_probes as probes
     from ngf.fem.elements import pressure_oscillation
@@ -141,6 +143,12 @@ def drag(element, h, *speeds):
     start = "cold_drag_solve" if start == "stokes" else start
     interior = options.get("interior", "filled")
     curve = int(options.get("curve", 3))
+    interior_h = options.get("interior_h")  # the disc's interior size, if not ngf's (the ring's size)
+    if interior_h is not None:
+        from ngf.fem import intruder as intruder_module
+
+        mesh_of = intruder_module.intruder_mesh
+        intruder_module.intruder_mesh = lambda *a, **k: mesh_of(*a, **{**k, "interior_size": float(interior_h)})
     speeds = [float(s) for s in speeds if "=" not in s]
     run = api.intruder_run(L=8.0, speed=1e-2, mesh_settings=_drag_mesh(h, curve), geometry={**SMALL, "diameter": 2.0},
                            element=element, intruder_fluidity=interior, solver={"progress": True})
@@ -156,9 +164,11 @@ def drag(element, h, *speeds):
             walk_speed(pb, v)
         f = probes.forces(pb)
         _append({"case": "drag", "element": element, "interior": interior, "intruder_size": h, "speed": v, "start": start,
-                 **({"curve_order": curve} if curve != 3 else {}), "elements": pb.mesh.ne,
+                 **({"curve_order": curve} if curve != 3 else {}),
+                 **({"interior_size": float(interior_h)} if interior_h is not None else {}), "elements": pb.mesh.ne,
                  "dofs": pb.space.ndof, "force": f["multiplier"], "force_checks": f, **probes.extremes(pb),
                  "pressure_oscillation": pressure_oscillation(pb.state.components[1], "granular"),
+                 **({"dissipation": probes.dissipation(pb)} if interior == "material" else {}),
                  "newton_iterations": pb.record.iterations, "factorizations": pb.record.factorizations, "seconds": time.perf_counter() - t0})
 
 
