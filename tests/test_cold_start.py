@@ -13,7 +13,7 @@ import pytest
 from ngf import api
 from ngf.fem import continuation
 from ngf.fem.intruder import IntruderProblem
-from ngf.fem.intruder_paths import cold_drag_solve
+from ngf.fem.paths.cold import cold_drag_solve
 
 H = 0.15
 MESH = {"intruder_size": H, "wall_size": 0.5 * H / 0.3, "outer_size": 3.0 * H / 0.3, "grading": 0.3,

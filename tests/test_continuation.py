@@ -104,7 +104,7 @@ def test_a_stress_ratio_cap_that_failed_is_not_tried_again(monkeypatch):
     steps lost): the next trial is at most halfway to the lowest failed cap. Here every cap
     above 0.85 fails and the cap always binds."""
     from ngf.config import Regularization
-    from ngf.fem import intruder_paths
+    from ngf.fem.paths import cap
 
     tried = []
 
@@ -129,9 +129,9 @@ def test_a_stress_ratio_cap_that_failed_is_not_tried_again(monkeypatch):
 
             return _Newton()
 
-    monkeypatch.setattr(intruder_paths.probes, "cap_active", lambda problem: True)
+    monkeypatch.setattr(cap.probes, "cap_active", lambda problem: True)
     problem = _Problem()
-    intruder_paths.release_cap(problem)
+    cap.release_cap(problem)
     assert tried == [0.9375, 0.8385, 0.888, 0.8633]  # 0.75 x 1.25, x 1.118, then halfway to the failures
     assert len(set(tried)) == len(tried)
     assert problem.regularization.stress_ratio_cap == pytest.approx(0.8385, abs=1e-4)
@@ -178,7 +178,7 @@ def test_the_floor_walk_halves_by_newton_before_pseudo_time(monkeypatch):
     import numpy as np
 
     from ngf.config import Regularization
-    from ngf.fem import intruder_paths
+    from ngf.fem.paths import cold
 
     pseudo = []
 
@@ -188,18 +188,18 @@ def test_the_floor_walk_halves_by_newton_before_pseudo_time(monkeypatch):
         problem.at = floor
         return NewtonRecord()
 
-    monkeypatch.setattr(intruder_paths, "newton_else_pseudo_transient", fake_pseudo_time)
+    monkeypatch.setattr(cold, "newton_else_pseudo_transient", fake_pseudo_time)
     target = Regularization(fluidity_floor=1e-4)
 
     halving_works = _floor_problem(newton_reaches=0.5)
-    intruder_paths.floor_walk(halving_works, 1e-3, target)
+    cold.floor_walk(halving_works, 1e-3, target)
     assert [f for _, f in halving_works.tried] == [-3.0, -4.0, -3.5, -4.0] and pseudo == []
     assert halving_works.regularization.fluidity_floor == pytest.approx(1e-4)
 
     halving_fails = _floor_problem(newton_reaches=0.0)  # no step down converges by Newton
-    intruder_paths.floor_walk(halving_fails, 1e-3, target)
+    cold.floor_walk(halving_fails, 1e-3, target)
     assert [f for _, f in halving_fails.tried] == [-3.0, -4.0, -3.5]  # two failures: the budget
-    assert intruder_paths.FLOOR_NEWTON_FAILURES == 2
+    assert cold.FLOOR_NEWTON_FAILURES == 2
     assert pseudo == [-3.0, -4.0]  # pseudo time from the last floor reached, 1e-3
     assert halving_fails.regularization.fluidity_floor == pytest.approx(1e-4)
 

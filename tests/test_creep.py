@@ -11,8 +11,10 @@ from ngf.api import intruder_run
 from ngf.fem.drag_checks import trial
 from ngf.fem import intruder_probes as probes
 from ngf.fem.intruder import IntruderProblem
-from ngf.fem.intruder_paths import (amplitude_path, cold_creep_solve, cold_rest_solve, free_intruder_solve,
-                                    walk_force, walk_force_by_speed, walk_wall_speed)
+from ngf.fem.paths import creep as creep_path, walks  # creep_path: `creep` is the fixture below
+from ngf.fem.paths.cold import cold_rest_solve
+from ngf.fem.paths.creep import amplitude_path, cold_creep_solve, free_intruder_solve
+from ngf.fem.paths.walks import walk_force, walk_force_by_speed, walk_wall_speed
 
 SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}
 SMALL_MESH = {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}
@@ -258,7 +260,7 @@ def test_intermediate_states_have_a_looser_tolerance_and_a_smaller_iteration_cap
     """``IntruderProblem.relaxed(tolerance, max_iterations)``: the Newton solves inside it
     (the force steps before the target, ``FORCE_STEP_ITERATIONS``) stop sooner; outside it
     the run's own settings hold again."""
-    from ngf.fem.intruder_paths import FORCE_STEP_ITERATIONS
+    from ngf.fem.paths.walks import FORCE_STEP_ITERATIONS
 
     pb, _ = creep
     form, own = pb.form(), pb.run.solver
@@ -273,16 +275,23 @@ def test_intermediate_states_have_a_looser_tolerance_and_a_smaller_iteration_cap
     assert (after.tolerance, after.max_iterations) == (own.tolerance, own.max_iterations)
 
 
+def _replace_walk_force(monkeypatch, fake):
+    """``walk_force`` replaced by ``fake`` wherever the creep path reads it: in
+    ``ngf.fem.paths.creep`` (``cold_creep_solve``) and in ``ngf.fem.paths.walks``
+    (``walk_force_by_speed``'s fallback), as patching the one module ``intruder_paths`` did."""
+    monkeypatch.setattr(creep_path, "walk_force", fake)
+    monkeypatch.setattr(walks, "walk_force", fake)
+
+
 def test_a_stalled_force_path_continues_by_the_speed(creep, monkeypatch):
     """cold_creep_solve: when the force steps stall (here made to stall above F = 1.5) with
     the intruder moving along the load, the rest of the way is walked in the speed
     (walk_force_by_speed) from the last converged state: it ends at the target force in the
     state the force steps reach (the creep fixture's F = 2)."""
-    import ngf.fem.intruder_paths as paths
     from ngf.errors import ConvergenceError
 
     _, v = creep
-    real = paths.walk_force
+    real = walks.walk_force
     calls = []
 
     def stalls_above(problem, force, *args, **kw):
@@ -291,7 +300,7 @@ def test_a_stalled_force_path_continues_by_the_speed(creep, monkeypatch):
         if force > 1.5:
             raise ConvergenceError("continuation stalled at 1.5 (test)", [1e-5])
 
-    monkeypatch.setattr(paths, "walk_force", stalls_above)
+    _replace_walk_force(monkeypatch, stalls_above)
     run = intruder_run(L=8.0, force=2.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, **SMALL)
     pb = IntruderProblem(run, speed_scale=1e-5, log=lambda m: None)
     cold_creep_solve(pb, 2.0)
@@ -324,9 +333,8 @@ def test_where_force_and_speed_walks_both_fail_the_target_is_reached_in_pseudo_t
     so the target 2.0 is reached in pseudo time from the state at 1.5. It must be the creep
     state the plain force ladder reaches (the fixture), and be recorded as converged."""
     from ngf.errors import ConvergenceError
-    from ngf.fem import intruder_paths
 
-    real_walk = intruder_paths.walk_force
+    real_walk = walks.walk_force
 
     def stalling_walk(problem, force, *args, **kwargs):
         real_walk(problem, 1.5)
@@ -335,8 +343,8 @@ def test_where_force_and_speed_walks_both_fail_the_target_is_reached_in_pseudo_t
     def failing_speed_walk(problem, force):
         raise ConvergenceError("speed walk failed (made so by the test)", [])
 
-    monkeypatch.setattr(intruder_paths, "walk_force", stalling_walk)
-    monkeypatch.setattr(intruder_paths, "walk_force_by_speed", failing_speed_walk)
+    _replace_walk_force(monkeypatch, stalling_walk)
+    monkeypatch.setattr(creep_path, "walk_force_by_speed", failing_speed_walk)
     _, v = creep
     messages = []
     run = intruder_run(L=8.0, force=2.0, wall_speed=1e-5, mesh_settings=SMALL_MESH, **SMALL)
@@ -352,17 +360,16 @@ def _stalled_off_the_paper_case(monkeypatch, run):
     """``cold_creep_solve(run)`` with the force path made to stall at 1.0 wherever the run is
     not at the paper's ``A`` and wall speed (step 5 solves there): the problem and its log."""
     from ngf.errors import ConvergenceError
-    from ngf.fem import intruder_paths
 
-    real_walk = intruder_paths.walk_force
+    real_walk = walks.walk_force
 
     def stalling_walk(problem, force, *args, **kwargs):
-        if not any(intruder_paths.off_reference(problem.run)):
+        if not any(creep_path.off_reference(problem.run)):
             return real_walk(problem, force, *args, **kwargs)
         real_walk(problem, 1.0)
         raise ConvergenceError("continuation stalled at 1 (target 2): 3 failed steps (made so by the test)", [])
 
-    monkeypatch.setattr(intruder_paths, "walk_force", stalling_walk)
+    _replace_walk_force(monkeypatch, stalling_walk)
     messages = []
     pb = IntruderProblem(run, speed_scale=run.wall_speed, log=messages.append)
     cold_creep_solve(pb, run.force)

@@ -136,15 +136,15 @@ def test_a_background_fluidity_as_small_as_at_L40_still_converges(monkeypatch):
     of step 6 on the floor it was built for."""
     from ngf.api import intruder_run
     from ngf.errors import ConvergenceError
-    from ngf.fem import intruder_paths
     from ngf.fem import intruder_probes as probes
     from ngf.fem.intruder import IntruderProblem
-    from ngf.fem.intruder_paths import cold_creep_solve
+    from ngf.fem.paths import creep
+    from ngf.fem.paths.creep import cold_creep_solve
 
     def no_step5(problem, force, why, *args, **kwargs):
         raise ConvergenceError(f"step 5 switched off by the test ({why})", [])
 
-    monkeypatch.setattr(intruder_paths, "reference_at_force", no_step5)
+    monkeypatch.setattr(creep, "reference_at_force", no_step5)
     messages = []
     run = intruder_run(L=16.0, force=1.784, wall_speed=1e-5, mesh_settings=REDUCED["mesh"], material={"A": 0.8},
                        geometry={k: v for k, v in REDUCED["geometry"].items() if k != "distance"})

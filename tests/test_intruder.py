@@ -13,7 +13,8 @@ from ngf.config import IntruderGeometry
 from ngf.errors import InputError
 from ngf.fem import intruder_probes as probes
 from ngf.fem.intruder import G_, SPEED, U, IntruderProblem
-from ngf.fem.intruder_paths import cold_drag_solve, walk_speed
+from ngf.fem.paths.cold import cold_drag_solve
+from ngf.fem.paths.walks import walk_speed
 
 SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}
 SMALL_MESH = {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}

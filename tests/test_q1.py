@@ -196,7 +196,7 @@ def _drag_force(element, h, speed=1e-2):
     ``h``, wall ``h/0.3 * 0.5``, outer ``h/0.3 * 3``, grading 0.3)."""
     from ngf.fem import intruder_probes as probes
     from ngf.fem.intruder import IntruderProblem
-    from ngf.fem.intruder_paths import cold_drag_solve
+    from ngf.fem.paths.cold import cold_drag_solve
 
     mesh = {"intruder_size": h, "wall_size": 0.5 * h / 0.3, "outer_size": 3.0 * h / 0.3, "grading": 0.3,
             "curve_order": 3}

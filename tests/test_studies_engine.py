@@ -62,7 +62,7 @@ def test_a_failed_family_is_recorded_and_named(tmp_path, monkeypatch):
     def stalls(problem, force, *args, **kw):
         raise ConvergenceError("continuation stalled at 0 (target 1.5)", [1e-3, 9e-4])
 
-    monkeypatch.setattr("ngf.fem.intruder_paths.cold_creep_solve", stalls)
+    monkeypatch.setattr("ngf.fem.paths.creep.cold_creep_solve", stalls)
     run = intruder_run(L=8.0, force=1.5, wall_speed=1e-5, mesh_settings=SMALL_MESH, **SMALL)
     unit = creep_unit("creep-bad", run, [2.0], [], critical_force=None)
     summary = run_units([unit], tmp_path, {"serial": True, "progress": False, "echo": False},

@@ -177,7 +177,8 @@ def drag_steady():
     """Steady drag at V = 1e-3 on the reduced geometry (the steady solver's chain from 1e-2)."""
     from ngf.fem import intruder_probes as probes
     from ngf.fem.intruder import IntruderProblem
-    from ngf.fem.intruder_paths import cold_drag_solve, walk_speed
+    from ngf.fem.paths.cold import cold_drag_solve
+    from ngf.fem.paths.walks import walk_speed
 
     run = api.intruder_run(L=8.0, speed=1e-2, mesh_settings=SMALL_MESH, **SMALL, solver=QUIET)
     pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: None)

@@ -437,7 +437,9 @@ def _intruder_problem(run, log):
     (``Omega > 0``, force control); other combinations are refused with an InputError."""
     from .errors import InputError
     from .fem.intruder import IntruderProblem
-    from .fem.intruder_paths import cold_creep_solve, cold_drag_solve, walk_speed
+    from .fem.paths.cold import cold_drag_solve
+    from .fem.paths.creep import cold_creep_solve
+    from .fem.paths.walks import walk_speed
     from .limits import check_resolvable
 
     if run.wall_speed > 0 and run.force is not None:
@@ -525,9 +527,9 @@ def drag_at_force(run, log=_stderr, critical_force_over_PaD: float | None = None
       limit (about 2 % below ``F(1e-7)`` on the paper geometry, docs/intruder.md) and
       ``F_c`` would be drags slower than 1e-7; ngf does not resolve them and reports rest.
     * ``F >= F_c``: a drag chain from ``V = 1e-2`` down in half decades until ``F(V) <= F``
-      (:func:`~ngf.fem.intruder_paths.walk_to_force_bracket`), then false position in
+      (:func:`~ngf.fem.paths.drag_at_force.walk_to_force_bracket`), then false position in
       ``log V`` under speed control and force control at ``F`` from there
-      (:func:`~ngf.fem.intruder_paths.drag_force_solve`): the usual Result, ``control:
+      (:func:`~ngf.fem.paths.drag_at_force.drag_force_solve`): the usual Result, ``control:
       "force"``, ``intruder_speed`` the drag speed, ``state: "drag"``.
 
     Refused with an :class:`InputError` naming ``force`` (exit 2): ``F`` above ``F(1e-2)``
@@ -542,7 +544,7 @@ def drag_at_force(run, log=_stderr, critical_force_over_PaD: float | None = None
     """
     from .errors import InputError
     from .fem import intruder_probes as probes
-    from .fem.intruder_paths import drag_force_solve, walk_to_force_bracket
+    from .fem.paths.drag_at_force import drag_force_solve, walk_to_force_bracket
 
     t0 = time.perf_counter()
     force, fc, source = run.force, critical_force_over_PaD, "given"
@@ -598,7 +600,7 @@ def drag_curve(run, speeds, log=_stderr, on_point=None, checks: bool = False, ch
     there (the same sequence of solves: the points before it are not recomputed or returned).
     """
     from .fem import drag_checks
-    from .fem.intruder_paths import walk_speed
+    from .fem.paths.walks import walk_speed
 
     speeds = sorted(speeds, reverse=True)
     first = run.model_copy(update={"speed": speeds[0]})
@@ -677,13 +679,13 @@ def creep_curve(run, forces=(), wall_speeds=(), log=_stderr, on_point=None, spee
     point continued from the previous one. ``on_point(result, ladder)`` gets each Result
     with ``ladder`` = ``"force"``, ``"wall_speed"`` or ``"base"``. Forces above
     ``speed_walk_above`` (near and above ``F_c``, where the creep speed changes by decades
-    per step) are reached by walking the speed (:func:`~ngf.fem.intruder_paths.walk_force_by_speed`).
+    per step) are reached by walking the speed (:func:`~ngf.fem.paths.walks.walk_force_by_speed`).
 
     ``checkpoint``: as for :func:`drag_curve`; it holds the last point's state and the base
     state (each side starts there), so a resumed family repeats no solve.
     """
     from .fem.drag_checks import trial
-    from .fem.intruder_paths import walk_force, walk_force_by_speed, walk_wall_speed
+    from .fem.paths.walks import walk_force, walk_force_by_speed, walk_wall_speed
 
     def to_force(pb, f):
         stiff = speed_walk_above is not None and f > speed_walk_above

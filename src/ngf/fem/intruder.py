@@ -17,7 +17,7 @@ Unknowns (scaled by a speed ``S``: the wall speed in creep, the intruder speed i
 equation is ``Vs = V/S`` (speed control) or ``-int lam (n.e_F) ds = F`` (force control).
 
 This module is the problem only (spaces, forms, boundary terms, controls, starts,
-checkpoints): how a state is reached is :mod:`ngf.fem.intruder_paths`, what is measured on
+checkpoints): how a state is reached is :mod:`ngf.fem.paths`, what is measured on
 it :mod:`ngf.fem.intruder_probes`, so that a new path or probe never touches the equations.
 """
 
@@ -116,7 +116,7 @@ class IntruderProblem:
         self._pdofs = None
         self._samples = None
         # (state, regularization) at the base stress-ratio cap, if release_cap raised it
-        # (ngf.fem.intruder_paths): the next speed walk starts from there
+        # (ngf.fem.paths.cap): the next speed walk starts from there
         self.capped = None
 
     @property
@@ -416,7 +416,7 @@ class IntruderProblem:
         """The converged state as plain data: ``(vectors, settings)``.
 
         Everything the next continuation step reads: the state (and the state at the base
-        stress-ratio cap the next speed walk starts from, :func:`~ngf.fem.intruder_paths.restore_capped`), the run,
+        stress-ratio cap the next speed walk starts from, :func:`~ngf.fem.paths.cap.restore_capped`), the run,
         scale, regularization in use, the control parameters and the work record so far.
         :meth:`restore` on a problem built from the same run resumes the same path.
         """

@@ -3,7 +3,7 @@ its speed, the fluidity there, ``mu`` on the radius and near the intruder, the e
 ``mu`` and ``P``.
 
 Separate from the problem (:mod:`ngf.fem.intruder`) and from the paths that reach a state
-(:mod:`ngf.fem.intruder_paths`): a measurement reads the state and changes nothing, and
+(:mod:`ngf.fem.paths`): a measurement reads the state and changes nothing, and
 every one of these is a function of the problem alone.
 """
 

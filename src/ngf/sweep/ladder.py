@@ -70,7 +70,7 @@ class _Intruder:
         self.critical_force = payload.get("critical_force")
 
     def solve(self, run, log):
-        from ..fem.intruder_paths import walk_force, walk_speed, walk_wall_speed
+        from ..fem.paths.walks import walk_force, walk_speed, walk_wall_speed
 
         if run.wall_speed == 0 and run.force is not None:
             self.pb = None
