@@ -20,15 +20,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))
 def run(mesh: str, variant: str) -> dict:
     import cases
     from ngf.fem import continuation, intruder_paths, newton
+    from ngf.fem.paths import creep as creep_path  # where FIRST_FORCE_STEP is read (since the split)
     from ngf.fem import intruder_probes as probes
     from ngf.fem.intruder import IntruderProblem
 
-    continuation.GROWTH, intruder_paths.FIRST_FORCE_STEP, first_step = 1.5, 1 / 16, 0.5
+    continuation.GROWTH, creep_path.FIRST_FORCE_STEP, first_step = 1.5, 1 / 16, 0.5
     for part in variant.split("+"):
         if part == "growth2":
             continuation.GROWTH = 2.0
         elif part.startswith("first"):
-            intruder_paths.FIRST_FORCE_STEP = float(part[5:])
+            creep_path.FIRST_FORCE_STEP = float(part[5:])
         elif part.startswith("max"):
             first_step = float(part[3:])
         elif part != "base":

@@ -24,6 +24,7 @@ import ngsolve
 
 from ngf.api import intruder_run
 from ngf.fem import intruder_paths as paths
+from ngf.fem.paths import creep as creep_path, walks  # where _walk is read (since the split)
 from ngf.fem import intruder_probes as probes
 from ngf.fem import newton as nw
 from ngf.fem.intruder import IntruderProblem
@@ -41,7 +42,7 @@ def patched_walk(problem, set_parameter, start, stop, step, min_step, label, *ar
     return plain_walk(problem, set_parameter, start, stop, step, min_step, label, *args, **kwargs)
 
 
-paths._walk = patched_walk
+walks._walk = creep_path._walk = patched_walk
 STEP = 1.0 if variant == "decade" else 0.5
 mesh = sys.argv[2] if len(sys.argv) > 2 else "reduced"
 SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}

@@ -8,12 +8,15 @@ others committed study scripts under docs/ and benchmarks/ import from here, so 
 working; code in ``src/`` and ``tests/`` imports from the modules themselves.
 
 Reading a name here is reading it there. Assigning one here (a constant such as
-``FIRST_FORCE_STEP``, or a function replaced for a test) changes only this facade, not the
-code that reads it: set it in the module that defines and reads it (e.g.
-``ngf.fem.paths.creep.FIRST_FORCE_STEP``).
+``FIRST_FORCE_STEP``, or a function replaced for a test) would change only this facade, not
+the code that reads it, so it raises ``AttributeError`` naming the module to set it in (e.g.
+``ngf.fem.paths.creep.FIRST_FORCE_STEP``): a silent no-op would be a wrong study.
 """
 
 from __future__ import annotations
+
+import sys
+import types
 
 from .paths.cap import release_cap, restore_capped
 from .paths.cold import (BETA_REJECT_FACTOR, COLD_FLUIDITY_FLOOR, FLOOR_NEWTON_FAILURES, cold_drag_solve,
@@ -38,3 +41,19 @@ __all__ = [
     "reference_at_force", "release_cap", "restore_capped", "walk_force", "walk_force_by_speed", "walk_speed",
     "walk_to_force_bracket", "walk_wall_speed",
 ]
+
+
+class _Facade(types.ModuleType):
+    """Names are read through; assigning one raises, naming its home (module docstring)."""
+
+    def __setattr__(self, name, value):
+        home = getattr(globals().get(name), "__module__", None) or _HOMES.get(name, "ngf.fem.paths")
+        raise AttributeError(f"ngf.fem.intruder_paths is a facade: set {name} in {home}, the module that defines it")
+
+
+_HOMES = {name: module for module, names in {
+    "ngf.fem.paths.cold": ("BETA_REJECT_FACTOR", "COLD_FLUIDITY_FLOOR", "FLOOR_NEWTON_FAILURES"),
+    "ngf.fem.paths.creep": ("FIRST_FORCE_STEP", "FORCE_PATH_FAILURES", "REFERENCE_AMPLITUDE", "REFERENCE_WALL_SPEED"),
+    "ngf.fem.paths.walks": ("FORCE_STEP_ITERATIONS",),
+}.items() for name in names}  # constants carry no __module__
+sys.modules[__name__].__class__ = _Facade

@@ -5,7 +5,7 @@ import ngsolve
 from ngf.api import intruder_run
 from ngf.fem import intruder_probes as probes
 from ngf.fem.intruder import IntruderProblem
-from ngf.fem import intruder_paths
+from ngf.fem.paths import creep as intruder_paths  # reference_at_force is read there (since the split)
 ngsolve.SetNumThreads(1)
 H = float(sys.argv[1]) if len(sys.argv) > 1 else 0.15
 MESH = {"intruder_size": H, "wall_size": 0.5 * H / 0.3, "outer_size": 3.0 * H / 0.3, "grading": 0.3, "curve_order": 3}

@@ -17,7 +17,7 @@ import ngsolve
 
 from ngf.api import intruder_run
 from ngf.errors import ConvergenceError
-from ngf.fem import intruder_paths
+from ngf.fem.paths import creep as intruder_paths  # reference_at_force is read there (since the split)
 from ngf.fem import intruder_probes as probes
 from ngf.fem.intruder import IntruderProblem
 from ngf.fem.intruder_paths import cold_creep_solve
