@@ -119,6 +119,41 @@ def _drag_mesh(h, curve=3):
             "curve_order": curve}
 
 
+def _disc_motion(pb):
+    """How far a granular disc's ring and interior depart from the rigid translation ``V``:
+    the RMS tangential slip ``u - V`` on the ring and the RMS of ``u - V`` over the disc, both
+    over ``|V|`` (0 for a disc that moves rigidly)."""
+    from ngsolve import InnerProduct, Integrate, specialcf
+
+    from ngf.fem.intruder import SPEED
+
+    m, u, Vs = pb.mesh, pb.velocity, float(pb.state.components[SPEED].vec[0])
+    V = Vs * pb.load_direction
+    n, s = specialcf.normal(2), u - V
+    t = s - InnerProduct(s, n) * n
+    ring = Integrate(InnerProduct(t, t), m, definedon=m.Boundaries("intruder"), order=6) / pb.intruder_length
+    disc = Integrate(InnerProduct(s, s), m, definedon=m.Materials("intruder"), order=6) / pb.disc_area
+    return {"ring_slip_rms_over_V": float(np.sqrt(ring)) / abs(Vs), "disc_rms_over_V": float(np.sqrt(disc)) / abs(Vs)}
+
+
+def _bed_power_near_ring(pb, widths=(0.25, 0.5, 1.0, 2.0)):
+    """The bed's stress power within ``w`` d of the ring, for each ``w`` (the integrand of
+    ``intruder_probes.dissipation``, cut off by the distance from the ring): where in the
+    bed a difference of the drag's work sits."""
+    from ngsolve import IfPos, Integrate, div, sqrt, x, y
+
+    from ngf.fem.intruder import U
+
+    law, m, W = pb.law(), pb.mesh, pb.speed_scale
+    u, P, G = pb.velocity, pb.pressure, pb.scaled_fluidity
+    density = W * (2 * law.viscosity(u, P, G) * law.rate_product(u, u) - P * div(u))
+    cx, cy = pb.centre
+    dist = sqrt((x - cx) ** 2 + (y - cy) ** 2) - pb.run.geometry.diameter / 2
+    order = 2 * pb.space.components[U].globalorder
+    return {f"bed_within_{w:g}d": float(Integrate(IfPos(w - dist, density, 0), m, order=order,
+                                                   definedon=m.Materials("granular"))) for w in widths}
+
+
 def drag(element, h, *speeds):
     """``speeds``: the speeds to record, after ``cold_drag_solve`` at 1e-2; optional
     ``start=V0`` (the cold solve at the speed ``V0`` instead, then the speed walk to 1e-2 and
@@ -134,7 +169,7 @@ def drag(element, h, *speeds):
     from ngf import api
     from ngf.fem import intruder_probes as probes
     from ngf.fem.elements import pressure_oscillation
-    from ngf.fem.intruder import IntruderProblem
+    from ngf.fem.intruder import P_IN, IntruderProblem
     from ngf.fem.intruder_paths import cold_drag_solve, walk_speed
 
     h = float(h)
@@ -168,7 +203,10 @@ def drag(element, h, *speeds):
                  **({"interior_size": float(interior_h)} if interior_h is not None else {}), "elements": pb.mesh.ne,
                  "dofs": pb.space.ndof, "force": f["multiplier"], "force_checks": f, **probes.extremes(pb),
                  "pressure_oscillation": pressure_oscillation(pb.state.components[1], "granular"),
-                 **({"dissipation": probes.dissipation(pb)} if interior == "material" else {}),
+                 **({"dissipation": probes.dissipation(pb),
+                     "disc_pressure_oscillation": pressure_oscillation(pb.state.components[P_IN], "intruder"),
+                     **_disc_motion(pb), **_bed_power_near_ring(pb)}
+                    if interior == "material" else {}),
                  "newton_iterations": pb.record.iterations, "factorizations": pb.record.factorizations, "seconds": time.perf_counter() - t0})
 
 

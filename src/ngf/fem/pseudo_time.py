@@ -50,6 +50,10 @@ def solve_pseudo_transient(problem: IntruderProblem, first_step: float = 0.1, ma
 
 GROWTH_LIMIT = 4.0  # a pseudo-time state whose steady residual is this many times the round's best is undone
 GROWTH_RETRIES = 2  # returns to the same best state before the round ends there (_pseudo_time_round)
+# Newton iterations per pseudo-time step. 4 measured (the Q1 granular disc's cold start on the
+# reduced cell, docs/results/q1/README.md (7)): it failed as 1 did, each pseudo step's own
+# Newton then diverging even at dtau 4e-7 (the fluidity frozen): not the lever
+STEP_ITERATIONS = 1
 
 
 def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: int, label: str) -> NewtonRecord:
@@ -105,7 +109,8 @@ def _pseudo_time_round(problem: IntruderProblem, first_step: float, max_steps: i
             problem.inverse_step.Set(1.0 / dtau)
             saved.data = problem.state.vec
             try:
-                rec = augmented.solve(label=f"{label}[dtau={dtau:.2g}]", max_iterations=1, require_convergence=False)
+                rec = augmented.solve(label=f"{label}[dtau={dtau:.2g}]", max_iterations=STEP_ITERATIONS,
+                                     require_convergence=False)
             except ConvergenceError as exc:
                 problem.state.vec.data = saved  # a failed pseudo step is retried four times shorter
                 if not (exc.residual_history and back_to_best(exc.residual_history[0])):
