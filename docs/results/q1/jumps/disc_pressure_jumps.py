@@ -13,7 +13,6 @@ facets (the classical stabilization of Q1/P0; it removes the checkerboard and is
 its effect vanishing with ``h``) and run ``run_q1.drag``. Refuted if the force does not move
 towards P2's (3.8949 / 3.8879 at 0.3 / 0.15 d, ``V = 1e-3``) while the disc's oscillation falls.
 Rows go to ``jumps.jsonl`` here, with ``jump_beta``."""
-import json
 import sys
 from pathlib import Path
 
