@@ -223,3 +223,76 @@ def test_q1_drag_approaches_p2_under_refinement():
     assert gaps[0] < 0 and gaps[1] < 0  # Q1 below P2 at both sizes (measured)
     assert abs(gaps[1]) < abs(gaps[0]) / 1.25
     assert abs(gaps[1]) < 8e-3
+
+
+def _granular_q1_problem(h, interior=None, log=None):
+    """The Q1 granular disc (``intruder_fluidity = material``) on run_q1.py's mesh recipe at
+    ``h``, the disc's interior at ``interior`` (Netgen then meshes the ring at that size too)."""
+    from ngf.fem.intruder import IntruderProblem
+
+    mesh = {"intruder_size": h, "wall_size": 0.5 * h / 0.3, "outer_size": 3.0 * h / 0.3, "grading": 0.3,
+            "curve_order": 3}
+    run = api.intruder_run(L=L, speed=1e-2, mesh_settings=mesh, element="q1", intruder_fluidity="material",
+                           solver=QUIET, geometry={"inner_radius": R_I, "outer_radius": R_O, "diameter": 2.0})
+    if interior is None:
+        return IntruderProblem(run, speed_scale=1e-2, log=log or (lambda m: None))
+    from ngf.fem import intruder as intruder_module
+
+    mesh_of = intruder_module.intruder_mesh
+    intruder_module.intruder_mesh = lambda *a, **k: mesh_of(*a, **{**k, "interior_size": interior})
+    try:
+        return IntruderProblem(run, speed_scale=1e-2, log=log or (lambda m: None))
+    finally:
+        intruder_module.intruder_mesh = mesh_of
+
+
+def test_the_fluidity_at_a_frozen_velocity_moves_only_the_fluidity():
+    """``paths.cold.fluidity_at_frozen_velocity`` after the Stokes start: every unknown but the
+    fluidity's is left bit for bit, the fluidity changes, and its rows of the steady residual
+    are solved (a solve on the wrong unknowns, or on all of them, fails one of the three)."""
+    from ngf.fem.intruder import G_
+    from ngf.fem.paths.cold import COLD_FLUIDITY_FLOOR, fluidity_at_frozen_velocity, frozen_stokes_start
+
+    pb = _granular_q1_problem(0.39)
+    pb.set_speed(1e-2)
+    pb.regularization = pb.run.regularization.model_copy(update={"fluidity_floor": COLD_FLUIDITY_FLOOR})
+    pb.translation_start()
+    pb.pressure_coupling.Set(0.0)
+    frozen_stokes_start(pb)
+    before = pb.state.vec.FV().NumPy().copy()
+    fluidity_at_frozen_velocity(pb)
+    after = pb.state.vec.FV().NumPy()
+    g = pb.space.Range(G_)
+    others = np.ones(len(after), dtype=bool)
+    others[g.start:g.stop] = False
+    assert np.array_equal(after[others], before[others])
+    assert np.max(np.abs(after[g.start:g.stop] - before[g.start:g.stop])) > 1e-3
+    form = pb.form()
+    res = pb.state.vec.CreateVector()
+    form.Apply(pb.state.vec, res)
+    form.AssembleLinearization(pb.state.vec)
+    scaled = res.FV().NumPy() / pb.row_scale()(form.mat)
+    free = np.array(list(pb.space.FreeDofs()), dtype=bool)
+    assert np.max(np.abs(scaled[g.start:g.stop][free[g.start:g.stop]])) < pb.run.solver.tolerance
+
+
+def test_the_q1_granular_disc_cold_start_converges_without_pseudo_time():
+    """The reproducer of docs/results/q1/README.md (7): the Q1 granular disc with its interior
+    (and so its ring) at 0.15 d in the 0.3 d bed. Its cold start failed before the fluidity was
+    made consistent with the Stokes velocity (``paths.cold.consistent_disc_start``): the
+    ``beta = 0`` Newton stalled with a quarter of the disc at the stress-ratio cap, and pseudo
+    time failed after it (70 factorizations). Now the ``beta = 0`` Newton converges directly
+    (no pseudo time in the log), and the drag is consistent: the multiplier's force equals the
+    residual's, and it lies 0-3 % above P2's granular disc on the same mesh (4.998832,
+    ``raw.jsonl``; Q1's granular disc is 1-3 % above P2's on every mesh, README (4b), (7))."""
+    from ngf.fem import intruder_probes as probes
+    from ngf.fem.paths.cold import cold_drag_solve
+
+    lines = []
+    pb = _granular_q1_problem(0.3, interior=0.15, log=lines.append)
+    pb.set_speed(1e-2)
+    cold_drag_solve(pb)
+    assert not any("ptc" in line for line in lines)
+    f = probes.forces(pb)
+    assert f["residual"] == pytest.approx(f["multiplier"], rel=1e-8)
+    assert 0 < f["multiplier"] / 4.998832 - 1 < 0.03

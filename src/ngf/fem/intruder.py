@@ -248,15 +248,31 @@ class IntruderProblem:
             self._scale_cache = fixed
         return row_scale(self.space, self._scale_cache)
 
-    def newton(self, form, settings=None):
+    def newton(self, form, settings=None, only=None):
+        """Newton on ``form`` from the state; ``only``: a component index whose unknowns alone
+        are solved for (their rows alone measured), every other component held as it is."""
         settings = settings or self.run.solver
         if self.tolerance_override is not None:
             settings = settings.model_copy(update={"tolerance": max(settings.tolerance, self.tolerance_override)})
         if self.iteration_override is not None:
             settings = settings.model_copy(update={"max_iterations": min(settings.max_iterations,
                                                                          self.iteration_override)})
+        if only is not None:
+            return Newton(form, self.state, self._free_of(only), self.row_scale(), settings, self.admissible, self.log)
         return Newton(form, self.state, self.space.FreeDofs(), self.row_scale(), settings, self.admissible, self.log,
                       shifted_pressure=self.element.zero_pressure_block(self.space, self.pressure_components))
+
+    def _free_of(self, component: int):
+        """The free unknowns of one component, as a BitArray over the whole space."""
+        from ngsolve import BitArray
+
+        free, everything = BitArray(self.space.ndof), self.space.FreeDofs()
+        free.Clear()
+        block = self.space.Range(component)
+        for i in range(block.start, block.stop):
+            if everything[i]:
+                free.Set(i)
+        return free
 
     @contextlib.contextmanager
     def relaxed(self, tolerance: float | None, max_iterations: int | None = None):

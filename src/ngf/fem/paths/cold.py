@@ -50,6 +50,10 @@ def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
     iterations for the cold solve there), with the same converged forces
     (docs/results/q1/README.md, ``start=stokes``; docs/results/cold-start/README.md). The step
     is always on: measured, it never cost more than it saved on the reduced cases.
+
+    With a granular disc (``intruder_fluidity = material``) step 2 is followed by
+    :func:`consistent_disc_start`: the fluidity solved at the Stokes velocity, then Stokes
+    again.
     """
     target = problem.run.regularization
     cold = min(max(target.fluidity_floor, COLD_FLUIDITY_FLOOR), 1e-2)
@@ -57,6 +61,8 @@ def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
     problem.translation_start()
     problem.pressure_coupling.Set(0.0)
     total = frozen_stokes_start(problem)
+    if problem.material:
+        total.merge(consistent_disc_start(problem))
     total.merge(pressure_coupling_path(problem))
     if target.fluidity_floor < cold:
         total.merge(floor_walk(problem, cold, target))
@@ -119,6 +125,31 @@ def frozen_stokes_start(problem: IntruderProblem, fluidity=None, label: str = "s
         fluidity = GridFunction(problem.space.components[G_])
         fluidity.vec.data = problem.state.components[G_].vec
     return problem.newton(problem.residual_form(frozen=fluidity)).solve(label=label)
+
+
+def fluidity_at_frozen_velocity(problem: IntruderProblem) -> NewtonRecord:
+    """The steady fluidity equation alone, velocity, pressure and multipliers held: Newton on
+    the fluidity's unknowns and rows (``IntruderProblem.newton(only=G_)``). Not added to
+    ``problem.record``."""
+    return problem.newton(problem.form(), only=G_).solve(label="fluidity at the frozen velocity")
+
+
+def consistent_disc_start(problem: IntruderProblem) -> NewtonRecord:
+    """After the Stokes start of a granular disc: the fluidity made consistent with that
+    velocity (:func:`fluidity_at_frozen_velocity`), then the frozen-fluidity Stokes problem
+    again (:func:`frozen_stokes_start`), so that the ``beta = 0`` Newton starts with velocity
+    and fluidity in balance.
+
+    Why (docs/results/q1/README.md (7)): the translation start leaves the disc's fluidity at the
+    floor, so at the Stokes start nine tenths of the disc are at the stress-ratio cap, a
+    perfectly plastic solid. Q1's ``beta = 0`` Newton kept a quarter of the disc capped and
+    stalled, and pseudo time failed after it (Q1 at 0.1 d, at a ring of 0.15 d with a 0.3 d
+    bed, and on the paper geometry at 0.17 d). With this start the same Newton converged from
+    a residual of 0.031 in 4 iterations, the reduced cell's Q1 disc at 0.15 d reached the same
+    forces as before to 1e-9 with 52 factorizations instead of 70."""
+    total = fluidity_at_frozen_velocity(problem)
+    total.merge(frozen_stokes_start(problem, label="stokes start again (the consistent fluidity)"))
+    return total
 
 
 def pressure_coupling_path(problem: IntruderProblem) -> NewtonRecord:
