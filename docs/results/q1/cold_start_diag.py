@@ -22,7 +22,6 @@ try:
 except Exception as e:
     print("stopped:", e)
 # per-component scaled residual
-from ngsolve import BilinearForm
 form = pb.form()
 res = pb.state.vec.CreateVector()
 form.Apply(pb.state.vec, res)
@@ -37,7 +36,6 @@ for i, n in enumerate(names):
     rb = np.abs(r[b])
     print(n, "max scaled residual %.3e" % rb.max() if rb.size else "-", "at local dof", int(np.argmax(rb)) if rb.size else -1)
 # directional derivative check along the Newton direction
-import ngsolve
 inv = form.mat.Inverse(pb.space.FreeDofs(), inverse="umfpack")
 d = pb.state.vec.CreateVector(); d.data = inv * res
 Jd = pb.state.vec.CreateVector(); Jd.data = form.mat * d

@@ -119,6 +119,30 @@ def _drag_mesh(h, curve=3):
             "curve_order": curve}
 
 
+def interior_at(size):
+    """Mesh a granular disc's interior at ``size`` from now on (Netgen's face size then meshes
+    the ring at that size too): ngf's ``intruder_mesh`` patched where ``IntruderProblem`` reads it."""
+    from ngf.fem import intruder as intruder_module
+
+    mesh_of = intruder_module.intruder_mesh
+    intruder_module.intruder_mesh = lambda *a, **k: mesh_of(*a, **{**k, "interior_size": float(size)})
+
+
+def granular_problem(element, ring, interior=None, log=_log):
+    """The reduced cell's granular disc (``intruder_fluidity = material``) on ``_drag_mesh(ring)``,
+    its interior at ``interior`` (default: the ring's size), at ``V = 1e-2``, speed scale 1e-2."""
+    from ngf import api
+    from ngf.fem.intruder import IntruderProblem
+
+    if interior is not None:
+        interior_at(interior)
+    run = api.intruder_run(L=8.0, speed=1e-2, mesh_settings=_drag_mesh(ring), geometry={**SMALL, "diameter": 2.0},
+                           element=element, intruder_fluidity="material", solver={"progress": True})
+    pb = IntruderProblem(run, speed_scale=1e-2, log=log)
+    pb.set_speed(1e-2)
+    return pb
+
+
 def _disc_motion(pb):
     """How far a granular disc's ring and interior depart from the rigid translation ``V``:
     the RMS tangential slip ``u - V`` on the ring and the RMS of ``u - V`` over the disc, both
@@ -180,10 +204,7 @@ def drag(element, h, *speeds):
     curve = int(options.get("curve", 3))
     interior_h = options.get("interior_h")  # the disc's interior size, if not ngf's (the ring's size)
     if interior_h is not None:
-        from ngf.fem import intruder as intruder_module
-
-        mesh_of = intruder_module.intruder_mesh
-        intruder_module.intruder_mesh = lambda *a, **k: mesh_of(*a, **{**k, "interior_size": float(interior_h)})
+        interior_at(interior_h)
     speeds = [float(s) for s in speeds if "=" not in s]
     run = api.intruder_run(L=8.0, speed=1e-2, mesh_settings=_drag_mesh(h, curve), geometry={**SMALL, "diameter": 2.0},
                            element=element, intruder_fluidity=interior, solver={"progress": True})

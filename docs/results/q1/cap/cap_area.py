@@ -15,25 +15,17 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from run_q1 import SMALL, _drag_mesh  # noqa: E402
+from run_q1 import granular_problem  # noqa: E402
 
 from ngsolve import IfPos, Integrate  # noqa: E402
 
-from ngf import api  # noqa: E402
 from ngf.errors import ConvergenceError  # noqa: E402
-from ngf.fem import intruder as intruder_module  # noqa: E402
-from ngf.fem.intruder import IntruderProblem  # noqa: E402
 from ngf.fem.paths.cold import COLD_FLUIDITY_FLOOR, frozen_stokes_start  # noqa: E402
 
 element, ring, interior = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
 iterations = int(sys.argv[4]) if len(sys.argv) > 4 else 4
-mesh_of = intruder_module.intruder_mesh
-intruder_module.intruder_mesh = lambda *a, **kw: mesh_of(*a, **{**kw, "interior_size": interior})
-run = api.intruder_run(L=8.0, speed=1e-2, mesh_settings=_drag_mesh(ring), geometry={**SMALL, "diameter": 2.0},
-                       element=element, intruder_fluidity="material", solver={"progress": True})
-pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: print(m, file=sys.stderr, flush=True))
-pb.set_speed(1e-2)
-pb.regularization = run.regularization.model_copy(update={"fluidity_floor": COLD_FLUIDITY_FLOOR})
+pb = granular_problem(element, ring, interior, log=lambda m: print(m, file=sys.stderr, flush=True))
+pb.regularization = pb.run.regularization.model_copy(update={"fluidity_floor": COLD_FLUIDITY_FLOOR})
 pb.translation_start()
 pb.pressure_coupling.Set(0.0)
 frozen_stokes_start(pb)

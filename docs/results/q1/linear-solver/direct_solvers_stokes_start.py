@@ -16,7 +16,7 @@ import run_q1
 ngsolve.SetNumThreads(1)
 h = float(sys.argv[1])
 if len(sys.argv) > 2 and sys.argv[2] == "one":
-    from ngf.fem import forms, elements
+    from ngf.fem import forms
     from ngsolve import ds, dx, InnerProduct, div, GridFunction as GF, L2
     def ring_level(law, u, P, G, q, lam, nu, lift, e_r, size, volume, region=None):
         mesh = u.space.mesh

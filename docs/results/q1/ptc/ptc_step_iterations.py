@@ -13,9 +13,8 @@ import sys
 import time
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
-from run_q1 import SMALL, _drag_mesh  # noqa: E402
+from run_q1 import granular_problem  # noqa: E402
 
-from ngf import api  # noqa: E402
 from ngf.errors import ConvergenceError  # noqa: E402
 from ngf.fem import intruder as intruder_module, newton, pseudo_time  # noqa: E402
 from ngf.fem import intruder_probes as probes  # noqa: E402
@@ -40,13 +39,8 @@ if start == "fluid":
         self.log(f"fluid disc start: G = {ring_mean:.4g} in the disc")
 
     IntruderProblem.translation_start = fluid_disc_start
-mesh_of = intruder_module.intruder_mesh
-intruder_module.intruder_mesh = lambda *a, **kw: mesh_of(*a, **{**kw, "interior_size": interior})
-run = api.intruder_run(L=8.0, speed=1e-2, mesh_settings=_drag_mesh(ring), geometry={**SMALL, "diameter": 2.0},
-                       element=element, intruder_fluidity="material", solver={"progress": True})
 t0 = time.perf_counter()
-pb = IntruderProblem(run, speed_scale=1e-2, log=lambda m: print(m, file=sys.stderr, flush=True))
-pb.set_speed(1e-2)
+pb = granular_problem(element, ring, interior, log=lambda m: print(m, file=sys.stderr, flush=True))
 row = {"step_iterations": k, "start": start, "element": element, "ring": ring, "interior": interior, "elements": pb.mesh.ne}
 try:
     cold_drag_solve(pb)

@@ -21,9 +21,8 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from run_q1 import SMALL, _drag_mesh  # noqa: E402
+from run_q1 import granular_problem  # noqa: E402
 
-from ngf import api  # noqa: E402
 from ngf.errors import ConvergenceError  # noqa: E402
 from ngf.fem import intruder as intruder_module, newton  # noqa: E402
 from ngf.fem import intruder_probes as probes  # noqa: E402
@@ -33,8 +32,6 @@ from ngf.fem.intruder_paths import cold_drag_solve, walk_speed  # noqa: E402
 
 element, ring, interior = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
 kappa0 = float(sys.argv[4]) if len(sys.argv) > 4 else 1e3
-mesh_of = intruder_module.intruder_mesh
-intruder_module.intruder_mesh = lambda *a, **kw: mesh_of(*a, **{**kw, "interior_size": interior})
 residual_form = IntruderProblem.residual_form
 
 
@@ -56,11 +53,8 @@ def with_disc_penalty(self, pseudo_time=False, frozen=None):
 
 IntruderProblem.residual_form = with_disc_penalty
 log = lambda m: print(m, file=sys.stderr, flush=True)  # noqa: E731
-run = api.intruder_run(L=8.0, speed=1e-2, mesh_settings=_drag_mesh(ring), geometry={**SMALL, "diameter": 2.0},
-                       element=element, intruder_fluidity="material", solver={"progress": True})
 t0 = time.perf_counter()
-pb = IntruderProblem(run, speed_scale=1e-2, log=log)
-pb.set_speed(1e-2)
+pb = granular_problem(element, ring, interior, log=log)
 row = {"element": element, "ring": ring, "interior": interior, "kappa0": kappa0, "elements": pb.mesh.ne}
 try:
     cold_drag_solve(pb)

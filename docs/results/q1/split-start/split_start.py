@@ -9,7 +9,10 @@ capped and stalls. Lever: after ngf's frozen-fluidity Stokes start, ROUNDS round
 fluidity equation alone at the frozen velocity and pressure, by Newton on the fluidity's
 unknowns only; then the frozen-fluidity Stokes problem again), then ngf's path as before
 (``beta = 0`` Newton, else pseudo time; ``beta`` to 1; floor; cap). Refuted if the reproducer
-(Q1, ring 0.3, interior 0.15) still fails. One JSON line: converged, forces at the speeds V
+(Q1, ring 0.3, interior 0.15) still fails. Since 6e289b4 ngf's ``cold_drag_solve`` does one
+such round itself for a granular disc (``paths.cold.consistent_disc_start``), so with that
+code ROUNDS adds rounds to ngf's; the committed outputs here were made before it, except
+``split_p2_0.15`` (ngf's round and the script's). One JSON line: converged, forces at the speeds V
 (default 1e-2), factorizations of all solves (``newton.TOTALS``), seconds, the first
 residual of the ``beta = 0`` Newton."""
 import json
@@ -18,11 +21,10 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from run_q1 import SMALL, _drag_mesh  # noqa: E402
+from run_q1 import granular_problem  # noqa: E402
 
-from ngf import api  # noqa: E402
 from ngf.errors import ConvergenceError  # noqa: E402
-from ngf.fem import intruder as intruder_module, newton  # noqa: E402
+from ngf.fem import newton  # noqa: E402
 from ngf.fem import intruder_probes as probes  # noqa: E402
 from ngf.fem.intruder import G_, IntruderProblem  # noqa: E402
 from ngf.fem.paths import cold  # noqa: E402
@@ -30,8 +32,6 @@ from ngf.fem.paths.walks import walk_speed  # noqa: E402
 
 rounds, element, ring, interior = int(sys.argv[1]), sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
 speeds = [float(v) for v in sys.argv[5:]] or [1e-2]
-mesh_of = intruder_module.intruder_mesh
-intruder_module.intruder_mesh = lambda *a, **kw: mesh_of(*a, **{**kw, "interior_size": interior})
 stokes = cold.frozen_stokes_start
 
 
@@ -62,11 +62,8 @@ def split_start(problem, fluidity=None, label="stokes start (frozen fluidity)"):
 
 cold.frozen_stokes_start = split_start
 log = lambda m: print(m, file=sys.stderr, flush=True)  # noqa: E731
-run = api.intruder_run(L=8.0, speed=1e-2, mesh_settings=_drag_mesh(ring), geometry={**SMALL, "diameter": 2.0},
-                       element=element, intruder_fluidity="material", solver={"progress": True})
 t0 = time.perf_counter()
-pb = IntruderProblem(run, speed_scale=1e-2, log=log)
-pb.set_speed(1e-2)
+pb = granular_problem(element, ring, interior, log=log)
 row = {"rounds": rounds, "element": element, "ring": ring, "interior": interior, "elements": pb.mesh.ne}
 try:
     cold.cold_drag_solve(pb)
