@@ -143,6 +143,26 @@ def granular_problem(element, ring, interior=None, log=_log):
     return pb
 
 
+def experiment(row, solve, element, ring, interior=None):
+    """One granular-disc experiment of docs/results/q1 (README (7)): the problem of
+    :func:`granular_problem`, then ``solve(pb, row)``, which fills ``row`` as it goes; a
+    ``ConvergenceError`` is recorded, not raised. Prints ``row`` as one JSON line with the
+    factorizations of all solves (failed ones included, ``newton.TOTALS``) and the seconds."""
+    from ngf.errors import ConvergenceError
+    from ngf.fem import newton
+
+    t0 = time.perf_counter()
+    pb = granular_problem(element, ring, interior)
+    row = {**row, "element": element, "ring": ring, "interior": interior, "elements": pb.mesh.ne}
+    try:
+        solve(pb, row)
+        row["converged"] = True
+    except ConvergenceError as exc:
+        row.update(converged=False, error=str(exc)[:200])
+    row.update(factorizations_all=newton.TOTALS["factorizations"], seconds=time.perf_counter() - t0)
+    print(json.dumps(row), flush=True)
+
+
 def _disc_motion(pb):
     """How far a granular disc's ring and interior depart from the rigid translation ``V``:
     the RMS tangential slip ``u - V`` on the ring and the RMS of ``u - V`` over the disc, both

@@ -8,15 +8,12 @@ solve at ``V = 1e-2`` (``cold_drag_solve``) with ``pseudo_time.STEP_ITERATIONS =
 face size, refines the ring to ``INTERIOR`` too). ``fluid``: the disc's start fluidity is the
 translation start's mean on the ring instead of the rigid translation's (``rigid``, ngf's). Prints one JSON line: converged or the error,
 the force, factorizations of the whole solve (failed steps included, ``newton.TOTALS``)."""
-import json
 import sys
-import time
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
-from run_q1 import granular_problem  # noqa: E402
+from run_q1 import experiment  # noqa: E402
 
-from ngf.errors import ConvergenceError  # noqa: E402
-from ngf.fem import intruder as intruder_module, newton, pseudo_time  # noqa: E402
+from ngf.fem import intruder as intruder_module, pseudo_time  # noqa: E402
 from ngf.fem import intruder_probes as probes  # noqa: E402
 from ngf.fem.intruder import IntruderProblem  # noqa: E402
 from ngf.fem.intruder_paths import cold_drag_solve  # noqa: E402
@@ -39,13 +36,11 @@ if start == "fluid":
         self.log(f"fluid disc start: G = {ring_mean:.4g} in the disc")
 
     IntruderProblem.translation_start = fluid_disc_start
-t0 = time.perf_counter()
-pb = granular_problem(element, ring, interior, log=lambda m: print(m, file=sys.stderr, flush=True))
-row = {"step_iterations": k, "start": start, "element": element, "ring": ring, "interior": interior, "elements": pb.mesh.ne}
-try:
+
+
+def solve(pb, row):
     cold_drag_solve(pb)
-    row.update(converged=True, force=probes.force(pb))
-except ConvergenceError as exc:
-    row.update(converged=False, error=str(exc)[:200])
-row.update(factorizations_all=newton.TOTALS["factorizations"], seconds=time.perf_counter() - t0)
-print(json.dumps(row), flush=True)
+    row["force"] = probes.force(pb)
+
+
+experiment({"step_iterations": k, "start": start}, solve, element, ring, interior)

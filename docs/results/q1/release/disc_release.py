@@ -15,16 +15,14 @@ Refuted if the walk stalls, or costs more than pseudo time's failures.
 The reduced cell of ``run_q1.py`` (R_i 10, R_o 30, L 8, D 2), ``V = 1e-2`` then 1e-3; the mesh
 ``run_q1._drag_mesh(RING)`` with the disc's interior at ``INTERIOR``. One JSON line per speed:
 force, factorizations of all solves (failed included, ``newton.TOTALS``), seconds."""
-import json
+import math
 import sys
-import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from run_q1 import granular_problem  # noqa: E402
+from run_q1 import experiment  # noqa: E402
 
-from ngf.errors import ConvergenceError  # noqa: E402
-from ngf.fem import intruder as intruder_module, newton  # noqa: E402
+from ngf.fem import intruder as intruder_module  # noqa: E402
 from ngf.fem import intruder_probes as probes  # noqa: E402
 from ngf.fem.continuation import follow_path  # noqa: E402
 from ngf.fem.intruder import IntruderProblem  # noqa: E402
@@ -53,10 +51,9 @@ def with_disc_penalty(self, pseudo_time=False, frozen=None):
 
 IntruderProblem.residual_form = with_disc_penalty
 log = lambda m: print(m, file=sys.stderr, flush=True)  # noqa: E731
-t0 = time.perf_counter()
-pb = granular_problem(element, ring, interior, log=log)
-row = {"element": element, "ring": ring, "interior": interior, "kappa0": kappa0, "elements": pb.mesh.ne}
-try:
+
+
+def solve(pb, row):
     cold_drag_solve(pb)
     row["rigid_force"] = probes.force(pb)
     log(f"cold solve with kappa = {kappa0:g}: F = {row['rigid_force']:.6f}; releasing")
@@ -65,14 +62,13 @@ try:
         pb.disc_kappa.Set(10.0 ** s)
         return pb.newton(pb.form()).solve(label=f"kappa=1e{s:.2f}")
 
-    follow_path(at, pb.state, __import__("math").log10(kappa0), -4.0, first_step=1.0, min_step=1 / 64, log=log,
+    follow_path(at, pb.state, math.log10(kappa0), -4.0, first_step=1.0, min_step=1 / 64, log=log,
                 intermediate=lambda: pb.relaxed(pb.run.solver.path_tolerance))
     pb.disc_kappa.Set(0.0)
     pb.newton(pb.form()).solve(label="kappa=0")
-    row.update({"converged": True, "force_1e-2": probes.force(pb)})
+    row["force_1e-2"] = probes.force(pb)
     walk_speed(pb, 1e-3)
     row["force_1e-3"] = probes.force(pb)
-except ConvergenceError as exc:
-    row.update(converged=False, error=str(exc)[:200])
-row.update(factorizations_all=newton.TOTALS["factorizations"], seconds=time.perf_counter() - t0)
-print(json.dumps(row), flush=True)
+
+
+experiment({"kappa0": kappa0}, solve, element, ring, interior)

@@ -15,15 +15,12 @@ code ROUNDS adds rounds to ngf's; the committed outputs here were made before it
 ``split_p2_0.15`` (ngf's round and the script's). One JSON line: converged, forces at the speeds V
 (default 1e-2), factorizations of all solves (``newton.TOTALS``), seconds, the first
 residual of the ``beta = 0`` Newton."""
-import json
 import sys
-import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from run_q1 import granular_problem  # noqa: E402
+from run_q1 import experiment  # noqa: E402
 
-from ngf.errors import ConvergenceError  # noqa: E402
 from ngf.fem import newton  # noqa: E402
 from ngf.fem import intruder_probes as probes  # noqa: E402
 from ngf.fem.intruder import G_, IntruderProblem  # noqa: E402
@@ -61,18 +58,15 @@ def split_start(problem, fluidity=None, label="stokes start (frozen fluidity)"):
 
 
 cold.frozen_stokes_start = split_start
-log = lambda m: print(m, file=sys.stderr, flush=True)  # noqa: E731
-t0 = time.perf_counter()
-pb = granular_problem(element, ring, interior, log=log)
-row = {"rounds": rounds, "element": element, "ring": ring, "interior": interior, "elements": pb.mesh.ne}
-try:
+
+
+def solve(pb, row):
     cold.cold_drag_solve(pb)
-    row.update({"converged": True, "force_1e-2": probes.force(pb)})
+    row["force_1e-2"] = probes.force(pb)
     for v in speeds:
         if v != 1e-2:
             walk_speed(pb, v)
             row[f"force_{v:g}"] = probes.force(pb)
-except ConvergenceError as exc:
-    row.update(converged=False, error=str(exc)[:200])
-row.update(factorizations_all=newton.TOTALS["factorizations"], seconds=time.perf_counter() - t0)
-print(json.dumps(row), flush=True)
+
+
+experiment({"rounds": rounds}, solve, element, ring, interior)
