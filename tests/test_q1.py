@@ -296,3 +296,29 @@ def test_the_q1_granular_disc_cold_start_converges_without_pseudo_time():
     f = probes.forces(pb)
     assert f["residual"] == pytest.approx(f["multiplier"], rel=1e-8)
     assert 0 < f["multiplier"] / 4.998832 - 1 < 0.03
+
+
+def test_a_consistent_disc_start_that_fails_leaves_the_path_its_last_iterate(monkeypatch):
+    """``consistent_disc_start`` only builds a start: when its fluidity solve does not converge
+    (Q1 at 0.1 d on the paper geometry stalled at 3-6e-3), the path goes on from the last
+    iterate, which the Stokes solve then balances, instead of the whole cold solve failing."""
+    from ngf.errors import ConvergenceError
+    from ngf.fem.paths import cold
+
+    lines = []
+    pb = _granular_q1_problem(0.39, log=lines.append)
+    pb.set_speed(1e-2)
+    pb.regularization = pb.run.regularization.model_copy(update={"fluidity_floor": cold.COLD_FLUIDITY_FLOOR})
+    pb.translation_start()
+    pb.pressure_coupling.Set(0.0)
+    cold.frozen_stokes_start(pb)
+
+    def stalls(problem):
+        problem.newton(problem.form(), only=cold.G_).solve(label="fluidity", max_iterations=2, require_convergence=False)
+        raise ConvergenceError("fluidity at the frozen velocity: no convergence (made to stall)", [1.0])
+
+    monkeypatch.setattr(cold, "fluidity_at_frozen_velocity", stalls)
+    record = cold.consistent_disc_start(pb)
+    assert record.factorizations >= 1  # the Stokes solve after it ran
+    assert any("last iterate is kept" in line for line in lines)
+    assert np.all(np.isfinite(pb.state.vec.FV().NumPy()))

@@ -146,8 +146,16 @@ def consistent_disc_start(problem: IntruderProblem) -> NewtonRecord:
     stalled, and pseudo time failed after it (Q1 at 0.1 d, at a ring of 0.15 d with a 0.3 d
     bed, and on the paper geometry at 0.17 d). With this start the same Newton converged from
     a residual of 0.031 in 4 iterations, the reduced cell's Q1 disc at 0.15 d reached the same
-    forces as before to 1e-9 with 52 factorizations instead of 70."""
-    total = fluidity_at_frozen_velocity(problem)
+    forces as before to 1e-15 with 52 factorizations in all instead of 70 in the record.
+
+    It only builds a start: if the fluidity solve does not converge (Q1 at 0.1 d on the paper
+    geometry: the residual stalled at 3-6e-3 after 30 iterations, from 0.51), its last
+    iterate is kept and the path goes on, as it would have without this step."""
+    try:
+        total = fluidity_at_frozen_velocity(problem)
+    except ConvergenceError as exc:
+        problem.log(f"consistent disc start: {exc}; its last iterate is kept as the start")
+        total = NewtonRecord()
     total.merge(frozen_stokes_start(problem, label="stokes start again (the consistent fluidity)"))
     return total
 
