@@ -190,17 +190,21 @@ def test_q1_annular_converges_under_refinement():
 # --- drag: Q1 against P2 under refinement -------------------------------------------------------
 
 
+def _drag_mesh(h):
+    """The mesh recipe of docs/results/q1/run_q1.py: intruder ``h``, wall ``h/0.3 * 0.5``, outer
+    ``h/0.3 * 3``, grading 0.3."""
+    return {"intruder_size": h, "wall_size": 0.5 * h / 0.3, "outer_size": 3.0 * h / 0.3, "grading": 0.3,
+            "curve_order": 3}
+
+
 def _drag_force(element, h, speed=1e-2):
     """``F/(P_a D)`` of the steady drag on the reduced geometry (filled disc, walls at rest),
-    ``cold_drag_solve`` at ``speed``; the mesh recipe of docs/results/q1/run_q1.py (intruder
-    ``h``, wall ``h/0.3 * 0.5``, outer ``h/0.3 * 3``, grading 0.3)."""
+    ``cold_drag_solve`` at ``speed``, on :func:`_drag_mesh`."""
     from ngf.fem import intruder_probes as probes
     from ngf.fem.intruder import IntruderProblem
     from ngf.fem.paths.cold import cold_drag_solve
 
-    mesh = {"intruder_size": h, "wall_size": 0.5 * h / 0.3, "outer_size": 3.0 * h / 0.3, "grading": 0.3,
-            "curve_order": 3}
-    run = api.intruder_run(L=L, speed=speed, mesh_settings=mesh, element=element, solver=QUIET,
+    run = api.intruder_run(L=L, speed=speed, mesh_settings=_drag_mesh(h), element=element, solver=QUIET,
                            geometry={"inner_radius": R_I, "outer_radius": R_O, "diameter": 2.0})
     pb = IntruderProblem(run, speed_scale=speed, log=lambda m: None)
     pb.set_speed(speed)
@@ -230,18 +234,15 @@ def _granular_q1_problem(h, interior=None, log=None):
     ``h``, the disc's interior at ``interior`` (Netgen then meshes the ring at that size too)."""
     from ngf.fem.intruder import IntruderProblem
 
-    mesh = {"intruder_size": h, "wall_size": 0.5 * h / 0.3, "outer_size": 3.0 * h / 0.3, "grading": 0.3,
-            "curve_order": 3}
-    run = api.intruder_run(L=L, speed=1e-2, mesh_settings=mesh, element="q1", intruder_fluidity="material",
+    run = api.intruder_run(L=L, speed=1e-2, mesh_settings=_drag_mesh(h), element="q1", intruder_fluidity="material",
                            solver=QUIET, geometry={"inner_radius": R_I, "outer_radius": R_O, "diameter": 2.0})
-    if interior is None:
-        return IntruderProblem(run, speed_scale=1e-2, log=log or (lambda m: None))
     from ngf.fem import intruder as intruder_module
 
-    mesh_of = intruder_module.intruder_mesh
-    intruder_module.intruder_mesh = lambda *a, **k: mesh_of(*a, **{**k, "interior_size": interior})
+    mesh_of, log = intruder_module.intruder_mesh, log or (lambda m: None)
+    if interior is not None:
+        intruder_module.intruder_mesh = lambda *a, **k: mesh_of(*a, **{**k, "interior_size": interior})
     try:
-        return IntruderProblem(run, speed_scale=1e-2, log=log or (lambda m: None))
+        return IntruderProblem(run, speed_scale=1e-2, log=log)
     finally:
         intruder_module.intruder_mesh = mesh_of
 
@@ -251,14 +252,11 @@ def test_the_fluidity_at_a_frozen_velocity_moves_only_the_fluidity():
     fluidity's is left bit for bit, the fluidity changes, and its rows of the steady residual
     are solved (a solve on the wrong unknowns, or on all of them, fails one of the three)."""
     from ngf.fem.intruder import G_
-    from ngf.fem.paths.cold import COLD_FLUIDITY_FLOOR, fluidity_at_frozen_velocity, frozen_stokes_start
+    from ngf.fem.paths.cold import fluidity_at_frozen_velocity, stokes_start
 
     pb = _granular_q1_problem(0.39)
     pb.set_speed(1e-2)
-    pb.regularization = pb.run.regularization.model_copy(update={"fluidity_floor": COLD_FLUIDITY_FLOOR})
-    pb.translation_start()
-    pb.pressure_coupling.Set(0.0)
-    frozen_stokes_start(pb)
+    stokes_start(pb)
     before = pb.state.vec.FV().NumPy().copy()
     fluidity_at_frozen_velocity(pb)
     after = pb.state.vec.FV().NumPy()
@@ -308,10 +306,7 @@ def test_a_consistent_disc_start_that_fails_leaves_the_path_its_last_iterate(mon
     lines = []
     pb = _granular_q1_problem(0.39, log=lines.append)
     pb.set_speed(1e-2)
-    pb.regularization = pb.run.regularization.model_copy(update={"fluidity_floor": cold.COLD_FLUIDITY_FLOOR})
-    pb.translation_start()
-    pb.pressure_coupling.Set(0.0)
-    cold.frozen_stokes_start(pb)
+    cold.stokes_start(pb)
 
     def stalls(problem):
         problem.newton(problem.form(), only=cold.G_).solve(label="fluidity", max_iterations=2, require_convergence=False)

@@ -266,13 +266,9 @@ class IntruderProblem:
         """The free unknowns of one component, as a BitArray over the whole space."""
         from ngsolve import BitArray
 
-        free, everything = BitArray(self.space.ndof), self.space.FreeDofs()
-        free.Clear()
-        block = self.space.Range(component)
-        for i in range(block.start, block.stop):
-            if everything[i]:
-                free.Set(i)
-        return free
+        free, own = np.zeros(self.space.ndof, dtype=bool), block(self.space, component)
+        free[own] = np.array(list(self.space.FreeDofs()), dtype=bool)[own]
+        return BitArray(free.tolist())
 
     @contextlib.contextmanager
     def relaxed(self, tolerance: float | None, max_iterations: int | None = None):

@@ -43,17 +43,24 @@ __all__ = [
 ]
 
 
+from .paths import cap as _cap, cold as _cold, creep as _creep, drag_at_force as _drag_at_force, walks as _walks
+
+_IMPORT_ORDER = (_cap, _cold, _walks, _creep, _drag_at_force)  # each imports only the ones before it
+
+
 class _Facade(types.ModuleType):
     """Names are read through; assigning one raises, naming its home (module docstring)."""
 
     def __setattr__(self, name, value):
-        home = getattr(globals().get(name), "__module__", None) or _HOMES.get(name, "ngf.fem.paths")
-        raise AttributeError(f"ngf.fem.intruder_paths is a facade: set {name} in {home}, the module that defines it")
+        raise AttributeError(f"ngf.fem.intruder_paths is a facade: set {name} in {_home(name)}, the module that "
+                             "defines it")
 
 
-_HOMES = {name: module for module, names in {
-    "ngf.fem.paths.cold": ("BETA_REJECT_FACTOR", "COLD_FLUIDITY_FLOOR", "FLOOR_NEWTON_FAILURES"),
-    "ngf.fem.paths.creep": ("FIRST_FORCE_STEP", "FORCE_PATH_FAILURES", "REFERENCE_AMPLITUDE", "REFERENCE_WALL_SPEED"),
-    "ngf.fem.paths.walks": ("FORCE_STEP_ITERATIONS",),
-}.items() for name in names}  # constants carry no __module__
+def _home(name: str) -> str:
+    """The module that defines ``name``: a function's own ``__module__``; for a constant, the
+    first module in import order whose namespace holds it (a later one can only import it)."""
+    defined = getattr(globals().get(name), "__module__", None)
+    return defined or next((m.__name__ for m in _IMPORT_ORDER if name in vars(m)), "ngf.fem.paths")
+
+
 sys.modules[__name__].__class__ = _Facade

@@ -20,15 +20,12 @@ from run_q1 import granular_problem  # noqa: E402
 from ngsolve import IfPos, Integrate  # noqa: E402
 
 from ngf.errors import ConvergenceError  # noqa: E402
-from ngf.fem.paths.cold import COLD_FLUIDITY_FLOOR, frozen_stokes_start  # noqa: E402
+from ngf.fem.paths.cold import stokes_start  # noqa: E402
 
 element, ring, interior = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
 iterations = int(sys.argv[4]) if len(sys.argv) > 4 else 4
 pb = granular_problem(element, ring, interior, log=lambda m: print(m, file=sys.stderr, flush=True))
-pb.regularization = pb.run.regularization.model_copy(update={"fluidity_floor": COLD_FLUIDITY_FLOOR})
-pb.translation_start()
-pb.pressure_coupling.Set(0.0)
-frozen_stokes_start(pb)
+stokes_start(pb)
 
 
 def report(label, residual=None):

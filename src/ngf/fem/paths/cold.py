@@ -56,11 +56,7 @@ def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
     again.
     """
     target = problem.run.regularization
-    cold = min(max(target.fluidity_floor, COLD_FLUIDITY_FLOOR), 1e-2)
-    problem.regularization = target.model_copy(update={"fluidity_floor": cold})
-    problem.translation_start()
-    problem.pressure_coupling.Set(0.0)
-    total = frozen_stokes_start(problem)
+    total, cold = stokes_start(problem)
     if problem.material:
         total.merge(consistent_disc_start(problem))
     total.merge(pressure_coupling_path(problem))
@@ -70,6 +66,18 @@ def cold_drag_solve(problem: IntruderProblem) -> NewtonRecord:
     total.merge(release_cap(problem))
     problem.record.merge(total)
     return total
+
+
+def stokes_start(problem: IntruderProblem) -> tuple[NewtonRecord, float]:
+    """Steps 1 and 2 of :func:`cold_drag_solve`: the cold fluidity floor (the run's, within
+    ``[COLD_FLUIDITY_FLOOR, 1e-2]``), the translation start, ``beta = 0``, and the linear
+    Stokes problem at the start's frozen fluidity. Returns its record and that floor."""
+    target = problem.run.regularization
+    cold = min(max(target.fluidity_floor, COLD_FLUIDITY_FLOOR), 1e-2)
+    problem.regularization = target.model_copy(update={"fluidity_floor": cold})
+    problem.translation_start()
+    problem.pressure_coupling.Set(0.0)
+    return frozen_stokes_start(problem), cold
 
 
 def floor_walk(problem: IntruderProblem, start: float, regularization) -> NewtonRecord:
