@@ -30,6 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from .drag import PAPER_CRITICAL_FORCE
+from .route_findings import PAPER_FORCE_TOLERANCE, PAPER_SLOPE_TOLERANCE, verdict_lines
+from .route_findings import within as _yes
 
 ROUTE_SPEED = 1e-6
 ROUTE_TRAVEL = 0.1
@@ -43,7 +45,6 @@ GRANULAR_SIZES = {"coarse": None, "017": 0.17}  # name -> intruder size [d] on t
 CREEP_SIZE = "017"  # the granular chain whose F_c the creep family uses (the paper's fine size)
 CREEP_RATIO, CREEP_WALL_SPEED = 0.75, 1e-5
 CREEP_WALL_SPEEDS, CREEP_FORCE_RATIOS = (1e-6, 1e-4), (0.95,)
-PAPER_SLOPE_TOLERANCE, PAPER_FORCE_TOLERANCE = 0.15, 0.03  # the "reproduces the paper"
 COMMITTED_STUDY = "docs/results/transient/route.md"
 COMMITTED_Q1_STUDY = "docs/results/q1/README.md, sections (4b) and (5)"  # the element, measured apart
 
@@ -175,7 +176,7 @@ def route_report(route: dict | None, rigid: dict | None, steady_force: float | N
         why = ("Not run in quick mode (about 3 hours of solver time, measured at load 2-5: the granular chains 40-50 min each, its creep family 20 min, the time-stepped drag 53 min): `ngf reproduce --full` runs it"
                if mode == "quick" else "Not part of this run (it predates the study, ngf.studies.paper_route)")
         return lines + [f"{why}; the committed study is {COMMITTED_STUDY}, its verdict in docs/intruder.md; "
-                        f"the paper's element (Q1/P0): {COMMITTED_Q1_STUDY}.", ""]
+                        f"the paper's element (Q1/P0): {COMMITTED_Q1_STUDY}.", ""] + verdict_lines()
     rigid_fc = rigid["critical_force_over_PaD"] if rigid else None
     lines += ["Paper geometry (`L/d = 24`), steady drag chains, wall at rest; the disc meshed as granular material",
               "behind the ring that carries the normal constraint (`intruder_fluidity = material`), coarse mesh",
@@ -193,9 +194,10 @@ def route_report(route: dict | None, rigid: dict | None, steady_force: float | N
                      f"{'-' if rigid_fc is None else format(fc / rigid_fc - 1, '+.1%')} | {fc / PAPER_CRITICAL_FORCE - 1:+.1%} | "
                      f"{_yes(fc, PAPER_CRITICAL_FORCE, PAPER_FORCE_TOLERANCE)} | {c['seconds']:.0f} s |")
     lines += [""] + _route_creep(route.get("creep"), paper_slope, rigid_slope) + _route_transient(route["transient"], steady_force)
-    return lines + ["The study behind this section, its mesh study on a reduced cell (the granular disc's force still",
-                    f"falls under refinement) and what was tried beyond it: {COMMITTED_STUDY}, docs/intruder.md.",
-                    f"The paper's element (Q1/P0, `--element q1`) is not part of this run: {COMMITTED_Q1_STUDY}.", ""]
+    return lines + ["The study behind this section and what was tried beyond it: "
+                    f"{COMMITTED_STUDY}, docs/intruder.md.",
+                    f"The paper's element (Q1/P0, `--element q1`) is not part of this run: {COMMITTED_Q1_STUDY}.",
+                    ""] + verdict_lines()
 
 
 def size_label(size: str) -> str:
@@ -203,10 +205,6 @@ def size_label(size: str) -> str:
     from ..config import INTRUDER_MESH_PRESETS
 
     return f"{GRANULAR_SIZES[size] or INTRUDER_MESH_PRESETS['coarse'].intruder_size:g} d"
-
-
-def _yes(value: float, paper: float, tolerance: float) -> str:
-    return "yes" if abs(value / paper - 1) <= tolerance else "**no**"
 
 
 def _route_creep(creep: dict | None, paper_slope: float, rigid_slope: float | None) -> list[str]:
