@@ -67,7 +67,7 @@ def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: floa
 
 
 def walk_force_by_speed(problem: IntruderProblem, force_over_PaD: float, decades_per_step: float = 0.5,
-                        close: float = 0.05, max_steps: int = 12) -> NewtonRecord:
+                        close: float = 0.05, max_steps: int = 12, path_tolerance: float | None = None) -> NewtonRecord:
     """Force control across the stiff stretch near and above ``F_c``, where a few per cent in
     ``F`` move the creep speed by decades and Newton in ``F`` stalls: the speed is walked
     instead (speed control, the force free). Secant steps in ``log10 V`` on the creep curve
@@ -76,6 +76,10 @@ def walk_force_by_speed(problem: IntruderProblem, force_over_PaD: float, decades
     (or ``F`` is within 1e-3 of the target); then force control at the target from there. (A
     1 % force tolerance left 40 % in ``V`` to the force-controlled Newton near ``F_c``, where
     ``F(V)`` is flat: 11 damped iterations.)
+
+    ``path_tolerance``: the speed-controlled states (they only start the next one and the
+    force-controlled solve at the target, which is always to ``solver.tolerance``) are solved
+    to it.
 
     Falls back to :func:`walk_force` if the intruder does not move along the load.
     """
@@ -91,20 +95,21 @@ def walk_force_by_speed(problem: IntruderProblem, force_over_PaD: float, decades
         return problem.newton(problem.form()).solve(label=f"V={10.0**log_v:.3g} (speed control)")
 
     target, x = force_over_PaD, float(np.log10(along))
-    rec.merge(at(x))
-    f, slope = probes.forces(problem)["multiplier"], None
-    for _ in range(max_steps):
-        if abs(f - target) <= 1e-3 * abs(target):
-            break
-        probe = np.sign(target - f) * decades_per_step / 2
-        dx = probe if slope is None or slope <= 0 else float(np.clip(slope * (target - f), -decades_per_step,
-                                                                     decades_per_step))
-        if dx != probe and abs(dx) < close:
-            break
-        rec.merge(follow_path(at, problem.state, x, x + dx, decades_per_step, decades_per_step / 32, problem.log))
-        f_new = probes.forces(problem)["multiplier"]
-        slope = dx / (f_new - f) if f_new != f else None
-        x, f = x + dx, f_new
+    with problem.relaxed(path_tolerance):
+        rec.merge(at(x))
+        f, slope = probes.forces(problem)["multiplier"], None
+        for _ in range(max_steps):
+            if abs(f - target) <= 1e-3 * abs(target):
+                break
+            probe = np.sign(target - f) * decades_per_step / 2
+            dx = probe if slope is None or slope <= 0 else float(np.clip(slope * (target - f), -decades_per_step,
+                                                                         decades_per_step))
+            if dx != probe and abs(dx) < close:
+                break
+            rec.merge(follow_path(at, problem.state, x, x + dx, decades_per_step, decades_per_step / 32, problem.log))
+            f_new = probes.forces(problem)["multiplier"]
+            slope = dx / (f_new - f) if f_new != f else None
+            x, f = x + dx, f_new
     problem.set_force(target)
     rec.merge(problem.newton(problem.form()).solve(label=f"F/(P_a D)={target:.4g}"))
     problem.record.merge(rec)
@@ -118,9 +123,14 @@ def _set_wall_speed(problem: IntruderProblem, wall_speed: float) -> None:
     problem.set_scale(wall_speed)
 
 
-def walk_wall_speed(problem: IntruderProblem, wall_speed: float, max_decades_per_step: float = 0.5) -> NewtonRecord:
+def walk_wall_speed(problem: IntruderProblem, wall_speed: float, max_decades_per_step: float = 1.0) -> NewtonRecord:
     """Creep at fixed force: continue a converged state to the wall speed ``wall_speed`` in
-    ``log10 W`` (scale ``S = W``; the scaled fields of the last state are the predictor)."""
+    ``log10 W`` (scale ``S = W``; the scaled fields of the last state are the predictor).
+
+    Why a decade a step (as :func:`walk_speed`): the quick run's wall-speed ladder (1e-5 to
+    1e-6, 1e-4, 1e-3, coarse paper mesh) cost 31 factorizations in half decades, 23 with the
+    half-decade states to ``solver.path_tolerance`` and 19 a decade a step, the same creep
+    speeds to 1e-8 (reduced cell: 29, 23, 14; docs/benchmarks.md, fourteenth session)."""
     return _walk(problem, lambda e: _set_wall_speed(problem, 10.0**e), np.log10(problem.run.wall_speed),
                  np.log10(wall_speed), max_decades_per_step, 1 / 64, lambda e: f"W={10.0**e:.3g}")
 
