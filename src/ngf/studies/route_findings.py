@@ -65,6 +65,10 @@ CREEP_FINDINGS = (  # V/(Omega R_i); F = 0.75 F_c unless stated, wall speed 1e-5
             _R + "route/route.json", "creep.creep_slope"),
     Finding("the disc granular, steady", "0.17 d, creep slope at the paper's force 0.75 x 2.91", 1.4763e-3,
             _R + "route/paper-force/paper_force_creep.json", "creep_slope"),
+    Finding("the disc granular, steady", "0.05 d on the intruder, default bed, creep slope at 0.75 of its own "
+            "F_c (2.9276)", 1.7324e-3, _R + "route/default-material-intruder005/creep/walls/summary.json", "creep_slope"),
+    Finding("the disc granular, steady", "0.05 d, default bed, creep slope at the paper's force 0.75 x 2.91",
+            1.6669e-3, _R + "route/default-material-intruder005/creep/paperforce/summary.json", "creep_slope"),
     Finding("the paper's creep protocol, uniform start, force ramped", "0.17 d, 0.75 x 2.91 held, then the wall; "
             "V at a wall travel of 0.2 d (steady 1.4846e-3)", 1.4927e-3,
             _R + "transient/paper-coarse017-material-creep-uniform-ramp10-F2.1825-W1e-5.result.json",
@@ -102,12 +106,15 @@ VERDICT = (
     "behind a ring that carries only the normal constraint (the paper's supplement). With it the steady "
     "force is +3.5 % from 2.91 at the paper's coarse mesh size and +2.6 % at its fine one, and it "
     "converges under refinement towards about 2.924 (+0.6 % at 0.05 d; the limit extrapolated from three "
-    "meshes). "
-    "Elasticity and the time stepping leave the steady force as it is (they approach it from below); "
-    "the compress step lowers the force read at a finite travel by 3-5 %; the paper's element (Q1/P0) "
-    "raises the granular disc's force by 5-6 % above P2's at the paper's sizes. The creep: at the paper's "
-    "own force the granular disc creeps at +14 % from the paper's slope (steady, and the time-stepped "
-    "protocol from the uniform start to +0.5 % of it), within 15 %; at 0.75 of ngf's own `F_c` it is "
-    "+33 %, because the creep speed rises about 10 % per 1 % of force. ngf's default stays the rigid "
-    "disc, the intruder the paper's text describes; `--intruder-fluidity material` is the paper's disc. "
-    "The reasoning and every run: docs/intruder.md (\"Verdict\"), docs/results/transient/route.md.")
+    "meshes). Elasticity and the time stepping leave the steady force as it is (they approach it from "
+    "below); the compress step lowers the force read at a finite travel by 3-5 %; the paper's element "
+    "(Q1/P0) raises the granular disc's force by 5-6 % above P2's at the paper's sizes. **The creep slope "
+    "is not reproduced by any factor**: at 0.75 of its own `F_c` the granular disc creeps at +33 % from "
+    "1.3e-3, the same at 0.17 d and at 0.05 d; at the paper's absolute force it is +14 % at 0.17 d but "
+    "+28 % at 0.05 d, where `F_c` has converged (the creep speed rises about 10 % per 1 % of force). The "
+    "time-stepped protocol from the uniform start reaches the steady creep (+0.5 %); after the compress "
+    "step it is 21 % below the steady creep after a wall travel of 0.8 d and still rising, so its -10 % "
+    "from the paper is a transient. The fluidity ratio (0.95 over 0.75 `F_c`) is 8.96 at 0.05 d against "
+    "the paper's about 6. ngf's default stays the rigid disc, the intruder the paper's text describes; "
+    "`--intruder-fluidity material` is the paper's disc. The reasoning and every run: docs/intruder.md "
+    "(\"Verdict\"), docs/results/transient/route.md, docs/results/route/.")
