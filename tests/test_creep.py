@@ -223,6 +223,21 @@ def test_force_by_speed_walk_reaches_the_same_state(creep):
     assert speeds[0] == pytest.approx(-5.24885e-6, rel=1e-4)
 
 
+def test_the_speed_walk_s_relaxed_states_leave_the_target_state(creep):
+    """The speed-controlled states of walk_force_by_speed solved to ``path_tolerance`` (the
+    default) or to the full tolerance: the same state at the target force (measured: the speed
+    to 3e-13), in fewer Newton iterations (9 against 13 factorizations)."""
+    pb, _ = creep
+    out = {}
+    for relax in (False, True):
+        with trial(pb):
+            walk_force(pb, 2.0)
+            rec = walk_force_by_speed(pb, 2.3, relax=relax)
+            out[relax] = (rec.iterations, probes.intruder_speed(pb))
+    assert out[True][1] == pytest.approx(out[False][1], rel=1e-9)
+    assert out[True][0] < out[False][0]
+
+
 def test_amplitude_path_reaches_the_state_of_the_direct_start():
     """The force-free intruder at A = 1.2 reached directly and by continuation in A from the
     paper's 1.8 (the fallback of cold_creep_solve): the same steady state to the 1e-4 level at

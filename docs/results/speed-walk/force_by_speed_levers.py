@@ -15,7 +15,7 @@ moves more.
     PYTHONPATH=src python docs/results/speed-walk/force_by_speed_levers.py MESH [VARIANT...]
 
 MESH: reduced (the tests' cell: 1.5 -> 2.0 -> 2.3 as test_creep.py) | coarse (the quick
-family's 0.75 F_c -> 2.052 -> 2.293 -> 2.535); VARIANT: base | path.
+family's 0.75 F_c -> 2.052 -> 2.293 -> 2.535); VARIANT: base | path. (Run at 056d1b9 with a ``path_tolerance`` argument, since ``relax``.)
 """
 import sys
 import time
@@ -51,7 +51,7 @@ rows = []
 for variant in variants:
     pb.restore(*base)
     before, t1 = nw.TOTALS["factorizations"], time.perf_counter()
-    walk_force_by_speed(pb, forces[-1], path_tolerance=pb.run.solver.path_tolerance if variant == "path" else None)
+    walk_force_by_speed(pb, forces[-1], relax=variant == "path")
     rows.append((variant, nw.TOTALS["factorizations"] - before, time.perf_counter() - t1, probes.intruder_speed(pb),
                  probes.forces(pb)["multiplier"]))
     print(f"{variant}: F = {rows[-1][4]!r}, V = {rows[-1][3]!r}, {rows[-1][1]} factorizations, {rows[-1][2]:.1f} s",

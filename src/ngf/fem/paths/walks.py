@@ -67,7 +67,7 @@ def walk_force(problem: IntruderProblem, force_over_PaD: float, first_step: floa
 
 
 def walk_force_by_speed(problem: IntruderProblem, force_over_PaD: float, decades_per_step: float = 0.5,
-                        close: float = 0.05, max_steps: int = 12, path_tolerance: float | None = None) -> NewtonRecord:
+                        close: float = 0.05, max_steps: int = 12, relax: bool = True) -> NewtonRecord:
     """Force control across the stiff stretch near and above ``F_c``, where a few per cent in
     ``F`` move the creep speed by decades and Newton in ``F`` stalls: the speed is walked
     instead (speed control, the force free). Secant steps in ``log10 V`` on the creep curve
@@ -77,9 +77,11 @@ def walk_force_by_speed(problem: IntruderProblem, force_over_PaD: float, decades
     1 % force tolerance left 40 % in ``V`` to the force-controlled Newton near ``F_c``, where
     ``F(V)`` is flat: 11 damped iterations.)
 
-    ``path_tolerance``: the speed-controlled states (they only start the next one and the
-    force-controlled solve at the target, which is always to ``solver.tolerance``) are solved
-    to it.
+    ``relax``: the speed-controlled states (they only feed the secant and start the next
+    solve; the force-controlled solve at the target is always to ``solver.tolerance``) are
+    solved to ``solver.path_tolerance``. Measured on the quick family's step to 1.05 `F_c`
+    (coarse paper mesh): 29 -> 22 factorizations, the same speed to 8e-10 (reduced cell:
+    13 -> 9; docs/benchmarks.md, fourteenth session).
 
     Falls back to :func:`walk_force` if the intruder does not move along the load.
     """
@@ -95,7 +97,7 @@ def walk_force_by_speed(problem: IntruderProblem, force_over_PaD: float, decades
         return problem.newton(problem.form()).solve(label=f"V={10.0**log_v:.3g} (speed control)")
 
     target, x = force_over_PaD, float(np.log10(along))
-    with problem.relaxed(path_tolerance):
+    with problem.relaxed(problem.run.solver.path_tolerance if relax else None):
         rec.merge(at(x))
         f, slope = probes.forces(problem)["multiplier"], None
         for _ in range(max_steps):
