@@ -102,7 +102,11 @@ def test_a_stress_ratio_cap_that_failed_is_not_tried_again(monkeypatch):
     """``release_cap`` raises the cap in steps that shrink on failure; a cap that failed is
     never tried again (the paper geometry at ``V = 1e-2`` retried 0.938 after 0.839, 4 Newton
     steps lost): the next trial is at most halfway to the lowest failed cap. Here every cap
-    above 0.85 fails and the cap always binds."""
+    above 0.85 fails and the cap always binds. The trials are solved to the path tolerance,
+    and the cap kept once more to the full tolerance."""
+    from contextlib import contextmanager
+    from types import SimpleNamespace
+
     from ngf.config import Regularization
     from ngf.fem.paths import cap
 
@@ -112,17 +116,27 @@ def test_a_stress_ratio_cap_that_failed_is_not_tried_again(monkeypatch):
         state = _State()
         regularization = Regularization(stress_ratio_cap=0.75)
         capped = None
+        run = SimpleNamespace(solver=SimpleNamespace(path_tolerance=1e-3))
+        tolerance = None
         log = staticmethod(lambda m: None)
 
         def form(self):
             return None
 
+        @contextmanager
+        def relaxed(self, tolerance):
+            self.tolerance = tolerance
+            try:
+                yield
+            finally:
+                self.tolerance = None
+
         def newton(self, form):
-            cap = self.regularization.stress_ratio_cap
+            cap, tolerance = self.regularization.stress_ratio_cap, self.tolerance
 
             class _Newton:
                 def solve(self, label=""):
-                    tried.append(round(cap, 4))
+                    tried.append((round(cap, 4), tolerance))
                     if cap > 0.85:
                         raise ConvergenceError("too far", [])
                     return NewtonRecord()
@@ -132,8 +146,10 @@ def test_a_stress_ratio_cap_that_failed_is_not_tried_again(monkeypatch):
     monkeypatch.setattr(cap.probes, "cap_active", lambda problem: True)
     problem = _Problem()
     cap.release_cap(problem)
-    assert tried == [0.9375, 0.8385, 0.888, 0.8633]  # 0.75 x 1.25, x 1.118, then halfway to the failures
-    assert len(set(tried)) == len(tried)
+    trials = [c for c, tol in tried if tol == 1e-3]
+    assert trials == [0.9375, 0.8385, 0.888, 0.8633]  # 0.75 x 1.25, x 1.118, then halfway to the failures
+    assert len(set(trials)) == len(trials)
+    assert tried[len(trials):] == [(0.8385, None)]  # the cap kept, to the full tolerance
     assert problem.regularization.stress_ratio_cap == pytest.approx(0.8385, abs=1e-4)
 
 

@@ -17,7 +17,8 @@ from ..intruder import IntruderProblem
 from ..newton import NewtonRecord
 
 
-def release_cap(problem: IntruderProblem, growth: float = 1.25, largest: float = 5.0) -> NewtonRecord:
+def release_cap(problem: IntruderProblem, growth: float = 1.25, largest: float = 5.0,
+                relax: bool = True) -> NewtonRecord:
     """Raise the stress-ratio cap until it is inactive at the converged state, if possible.
 
     The cap only guards Newton iterates against the non-elliptic range; a converged state
@@ -28,12 +29,17 @@ def release_cap(problem: IntruderProblem, growth: float = 1.25, largest: float =
     model, not of the NGF model, and is labelled so. A cap that failed is not tried again
     (the paper geometry at ``V = 1e-2``: 0.938 failed, 0.839 converged, and ``0.839 x 1.118``
     was 0.938 again, 4 Newton steps lost); the next trial is at most halfway to it.
+
+    ``relax``: each raised cap is solved to ``solver.path_tolerance`` (the states before the
+    last only start the next cap), and the state it ends at once more to ``solver.tolerance``.
     """
     total, saved = NewtonRecord(), problem.state.vec.CreateVector()
+    loose = problem.run.solver.path_tolerance if relax else None
     active = probes.cap_active(problem)
     if active:  # continuation goes on from this state (restore_capped)
         problem.capped = (problem.state.vec.CreateVector(), problem.regularization)
         problem.capped[0].data = problem.state.vec
+    raised = False  # a raised cap was solved (to the loose tolerance if relax)
     failed = np.inf  # the lowest cap that failed: never tried again (halfway to it at most)
     while active and growth > 1.02:
         current = problem.regularization.stress_ratio_cap
@@ -44,13 +50,17 @@ def release_cap(problem: IntruderProblem, growth: float = 1.25, largest: float =
         saved.data = problem.state.vec
         problem.regularization = previous.model_copy(update={"stress_ratio_cap": cap})
         try:
-            total.merge(problem.newton(problem.form()).solve(label=f"mu_cap={cap:.3g}"))
+            with problem.relaxed(loose):
+                total.merge(problem.newton(problem.form()).solve(label=f"mu_cap={cap:.3g}"))
+            raised = True
         except ConvergenceError as exc:
             problem.log(f"raising the stress-ratio cap to {cap:.3g} failed ({exc})")
             problem.state.vec.data = saved
             problem.regularization = previous
             growth, failed = np.sqrt(growth), cap
         active = probes.cap_active(problem)
+    if loose is not None and raised:  # the state kept: to the full tolerance
+        total.merge(problem.newton(problem.form()).solve(label=f"mu_cap={problem.regularization.stress_ratio_cap:.3g}"))
     return total
 
 
