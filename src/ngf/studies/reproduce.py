@@ -25,6 +25,7 @@ from ..results import atomic_write_text, cached_case, write_curves_csv, write_ht
 from .creep import PAPER_CREEP_SLOPE, PAPER_LINEAR_UP_TO, PAPER_RATE_INDEPENDENT_FORCE_RATIO
 from .creep_figures import PAPER_FLUIDITY_RATIO
 from .drag import PAPER_CRITICAL_FORCE
+from .beside import start_beside, wait_beside
 from .paper_route import ROUTE_SPEED, paper_route, route_figure, route_report
 from .split_bottom import split_bottom_section, split_bottom_report
 
@@ -306,7 +307,10 @@ def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True
     out.mkdir(parents=True, exist_ok=True)
     engine = {"serial": not full, **(engine or {})}
     t0 = time.perf_counter()
-    summary = {"mode": "full" if full else "quick", "ngf_version": __version__, "fig_s1": figure_s1(out, full, log)}
+    beside = start_beside(side_studies, (str(out), full), out / "side-studies.log", log) if engine["serial"] else None
+    summary = {"mode": "full" if full else "quick", "ngf_version": __version__}
+    if beside is None:
+        summary["fig_s1"] = figure_s1(out, full, log)
     try:
         summary["fig_2"] = figure_2(out, full, log, engine)
         fig2 = summary["fig_2"]
@@ -336,11 +340,20 @@ def reproduce(out: str | Path, full: bool = False, log=print, creep: bool = True
         except ConvergenceError as exc:
             log(f"reproduce: the paper's route failed: {exc}")
             summary["paper_route_error"] = str(exc)
+    if beside is not None:
+        wait_beside(beside, log)
+        summary["fig_s1"] = figure_s1(out, full, log)  # the child's cases reused
     summary["split_bottom"] = split_bottom_section(out, full, log)
     summary["seconds"] = time.perf_counter() - t0
     summary["study_seconds"] = study_seconds(summary)
     _write(out, summary)
     return summary
+
+
+def side_studies(out: str, full: bool, log) -> None:
+    """Fig. S1 and the split-bottom section (they need neither the drag chain nor the creep)"""
+    figure_s1(Path(out), full, log)
+    split_bottom_section(Path(out), full, log)
 
 
 def _write(out: Path, summary: dict) -> None:
