@@ -13,7 +13,8 @@ more than 1e-8 relative.
 
 VARIANT: base (half-decade steps, walk_speed's step before this study) | path | predictor |
 both (half-decade steps with the levers, patched in here) | decade (a decade a step, walk_speed's
-step since); MESH: reduced (the cell of the tests) | coarse (the paper geometry, L/d = 24).
+step since) | decade-secant (2026-12-22: a decade a step, each started from the secant through
+the last two chain points, across walks); MESH: reduced (the cell of the tests) | coarse (the paper geometry, L/d = 24).
 The runs of 2026-12-17 patched the same levers into walk_speed itself (a ``variant`` argument,
 not kept); this script applies them from outside, with the same effect on ``_walk``'s arguments.
 """
@@ -34,16 +35,39 @@ variant = sys.argv[1]
 plain_walk = paths._walk
 
 
+CHAIN = {}  # decade-secant: the last chain point's state and log10 V (the secant across walks)
+
+
 def patched_walk(problem, set_parameter, start, stop, step, min_step, label, *args, **kwargs):
     """``_walk`` of walk_speed (the label says so) with the variant's levers."""
+    if label(0.0).startswith("V=") and variant == "decade-secant":
+        return secant_walk(problem, set_parameter, start, stop, step, min_step, label)
     if label(0.0).startswith("V="):
         kwargs["predictor"] = variant in ("predictor", "both")
         kwargs["path_tolerance"] = problem.run.solver.path_tolerance if variant in ("path", "both") else None
     return plain_walk(problem, set_parameter, start, stop, step, min_step, label, *args, **kwargs)
 
 
+def secant_walk(problem, set_parameter, start, stop, step, min_step, label):
+    """A decade a step, started from the secant through the last two chain points (across
+    walks): ``x_start + (stop - start)/(start - s_prev) (x_start - x_prev)``. One step, no
+    halving (this variant's runs needed none)."""
+    here = problem.state.vec.CreateVector()
+    here.data = problem.state.vec
+    if "last" in CHAIN:
+        previous, s_prev = CHAIN["last"]
+        factor = (stop - start) / (start - s_prev)
+        problem.state.vec.data += factor * here
+        problem.state.vec.data -= factor * previous
+    set_parameter(stop)
+    rec = problem.newton(problem.form()).solve(label=label(stop))
+    CHAIN["last"] = (here, start)
+    problem.record.merge(rec)
+    return rec
+
+
 walks._walk = creep_path._walk = patched_walk
-STEP = 1.0 if variant == "decade" else 0.5
+STEP = 1.0 if variant in ("decade", "decade-secant") else 0.5
 mesh = sys.argv[2] if len(sys.argv) > 2 else "reduced"
 SMALL = {"geometry": {"inner_radius": 10.0, "outer_radius": 30.0, "diameter": 2.0}}
 SMALL_MESH = {"intruder_size": 0.3, "wall_size": 0.5, "outer_size": 3.0, "grading": 0.3, "curve_order": 3}
