@@ -132,6 +132,9 @@ BAD_RUNS = [
      ["geometry.distance", "A = 0.48", "7.6e-08", "fluidity_floor below 7.6e-10"]),
     (["intruder", "--force-ratio", "0.75", "--L", "60", "--wall-speed", "1e-5"], ["geometry.distance", "60"]),  # before F_c
     (["creep-curve", "--forces", "1.0", "2.0", "--wall-speed", "1e-5", "--L", "50"], ["geometry.distance", "50"]),
+    # the steady drag's speed limit (ngf.limits.DRAG_SPEED_LIMIT): the wake unloads
+    (["intruder", "--speed", "0.1"], ["speed", "0.1", "<= 0.01", "wake"]),
+    (["drag-curve", "--speeds", "0.1", "1e-2"], ["speed", "0.1", "<= 0.01"]),
     (["transient", "intruder", "--speed", "1e-3", "--outer-radius", "50"], ["geometry.outer_radius", "50"]),
     (["transient", "annular", "--mu-s", "1"], ["material.mu_s", "(0, 1)"]),
     (["run", "no-such-file.toml"], ["config file", "no-such-file.toml"]),

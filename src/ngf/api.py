@@ -442,8 +442,8 @@ def _intruder_problem(run, log):
     from .fem.paths.walks import walk_speed
     from .limits import check_resolvable
 
+    check_resolvable(run)  # before meshing
     if run.wall_speed > 0 and run.force is not None:
-        check_resolvable(run)  # before meshing
         pb = IntruderProblem(run, speed_scale=run.wall_speed, log=log)
         cold_creep_solve(pb, run.force)
         return pb

@@ -240,9 +240,11 @@ def _solve_and_write(args, solve, run, out: Path, headline) -> int:
 def _cmd_drag_curve(args) -> int:
     from .studies.drag import drag_study
 
+    from .limits import check_resolvable
+
     run = api.intruder_run(args.L, 1e-2, None, 0.0, args.mesh, **_intruder_sections(args))
-    if args.speeds:
-        config.sweep_runs(run, "speed", args.speeds)
+    for point in config.sweep_runs(run, "speed", args.speeds) if args.speeds else [run]:
+        check_resolvable(point)  # before meshing
     out = _output_dir(args, "out/drag-curve")
     log = _progress_log(args)
     summary = drag_study(run, out, speeds=args.speeds, log=log, checks=not args.no_checks, restart=args.restart)

@@ -13,6 +13,16 @@ Measured on the default annulus at ``W = 1e-5`` (docs/envelope.md): ``g/W`` at `
 34, 40, 50, 60, 80 is 4.3e-3, 3.1e-4, 6.0e-5, 3.3e-6, 1.7e-7, 3.5e-10 (``A = 1.8``) and
 7.6e-8 at ``A = 0.48``, ``L/d = 24``: with the default ``g_min = 1e-7`` the last four are
 refused, with the distance that would be allowed and the floor that would be needed.
+
+**The drag speed (the steady solver).** The wake behind a dragged intruder unloads as the
+speed rises. On the paper's case, default mesh (docs/envelope.md, the drag class, 2026-12-22)
+the smallest pressure is 0.31 ``P_a`` at ``V = 1e-7``, 0.19 at ``1e-3`` and 0.005 at
+``1e-2``, where the stress-ratio cap binds (0.84: a solution of the capped model, labelled
+so); at ``V = 0.1`` the cold solve does not converge (its floor walk stalls). A steady
+solution with positive pressure behind the intruder is not reached above
+``DRAG_SPEED_LIMIT``, the fastest speed of the paper's Fig. 2, so faster steady drag is
+refused before meshing (the time-stepped solver, which cuts its step where the pressure
+would go negative, is not limited).
 """
 
 from __future__ import annotations
@@ -22,6 +32,7 @@ import numpy as np
 from .errors import InputError
 
 FLOOR_MARGIN = 100.0  # background fluidity at the intruder / fluidity floor, at least
+DRAG_SPEED_LIMIT = 1e-2  # V sqrt(rho_s/P_a) of a steady drag case, at most
 
 
 def background_fluidity(run, radii=None):
@@ -36,8 +47,16 @@ def background_fluidity(run, radii=None):
 
 
 def check_resolvable(run) -> None:
-    """Refuse (an :class:`InputError` naming ``geometry.distance``) a creep case whose
-    background fluidity at the intruder is below ``FLOOR_MARGIN`` times the fluidity floor."""
+    """Refuse (an :class:`InputError`) a steady drag case faster than ``DRAG_SPEED_LIMIT``
+    (naming ``speed``) and a creep case whose background fluidity at the intruder is below
+    ``FLOOR_MARGIN`` times the fluidity floor (naming ``geometry.distance``)."""
+    if run.speed is not None and run.speed > DRAG_SPEED_LIMIT:
+        raise InputError(
+            "speed", run.speed,
+            f"<= {DRAG_SPEED_LIMIT:g} (V sqrt(rho_s/P_a)) for a steady drag: the wake behind the intruder unloads "
+            f"(its smallest pressure 0.005 P_a at 1e-2 on the paper's case, where the stress-ratio cap binds) and "
+            f"the steady solver reaches no solution with positive pressure above it (measured: V = 0.1 fails); "
+            f"the time-stepped solver (ngf transient intruder) is not limited")
     if not (run.wall_speed > 0 and run.force is not None):
         return  # drag and force at rest: the fluidity is the intruder's own, no background
     floor = run.regularization.fluidity_floor
