@@ -31,6 +31,7 @@ class Finding(NamedTuple):
 
 
 _R = "docs/results/"
+_OVER_WALL = -1 / 1e-5  # V/(Omega R_i) from the intruder speed of a creep run at wall speed 1e-5 (along the load)
 FORCE_FINDINGS = (  # F/(P_a D); paper geometry, L/d = 24, wall at rest
     Finding("none (ngf's default: rigid frictionless disc), steady", "default mesh, 0.1 d", 2.4298,
             _R + "full/summary.json", "critical_force_over_PaD"),
@@ -72,11 +73,11 @@ CREEP_FINDINGS = (  # V/(Omega R_i); F = 0.75 F_c unless stated, wall speed 1e-5
     Finding("the paper's creep protocol, uniform start, force ramped", "0.17 d, 0.75 x 2.91 held, then the wall; "
             "V at a wall travel of 0.2 d (steady 1.4846e-3)", 1.4927e-3,
             _R + "transient/paper-coarse017-material-creep-uniform-ramp10-F2.1825-W1e-5.result.json",
-            "intruder_speed", -1e5),
+            "intruder_speed", _OVER_WALL),
     Finding("the paper's creep protocol after the compress step", "0.17 d, as above; V at a wall travel of 0.8 d, "
             "still rising 2 % per doubling", 1.1742e-3,
             _R + "transient/paper-coarse017-material-compressed-creep-F2.1825-W1e-5.result.json",
-            "intruder_speed", -1e5),
+            "intruder_speed", _OVER_WALL),
 )
 
 
