@@ -10,8 +10,9 @@ linear fluidity) leaves each element's force where it was.
     OMP_NUM_THREADS=1 PYTHONPATH=src python docs/results/q1/fluidity-order/fluidity_order.py ELEMENT ORDER
 
 runs ``run_q1.py drag ELEMENT 0.1 1e-3 1e-4 1e-5 1e-6 start=1e-3 interior=material`` with the
-fluidity space of order ORDER (``Element.fluidity`` patched here; not an option of ngf). The
-rows go to ``docs/results/q1/raw.jsonl`` as run_q1.py writes them, marked by the log's name.
+fluidity space of order ORDER (``Element.fluidity`` patched here; not an option of ngf).
+run_q1.py prints one JSON row per speed (and appends it to ``raw.jsonl`` of the tree it runs
+in); the committed rows, with ``fluidity_order`` added, are ``fluidity_order.jsonl`` here.
 """
 import sys
 from pathlib import Path
