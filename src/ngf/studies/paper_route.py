@@ -166,17 +166,20 @@ def route_figure(out: Path, route: dict, rigid: dict | None, mu_s: float) -> Non
 
 
 def route_report(route: dict | None, rigid: dict | None, steady_force: float | None, paper_slope: float,
-                 rigid_slope: float | None, mode: str = "quick") -> list[str]:
+                 rigid_slope: float | None, mode: str = "quick", paper_force: float = PAPER_CRITICAL_FORCE,
+                 paper_ratio: float | None = None) -> list[str]:
     """The report's section "The paper's route" (``route`` None: not part of this run).
 
     ``rigid``: ngf's rigid-disc Fig. 2 chain on the coarse mesh; ``steady_force`` its force
-    at :data:`ROUTE_SPEED`; ``rigid_slope`` the rigid disc's creep slope of this run."""
+    at :data:`ROUTE_SPEED`; ``rigid_slope`` the rigid disc's creep slope of this run; the
+    paper's values (``paper_*``) as the report has them."""
+    verdict = verdict_lines(paper_force, paper_slope, *([paper_ratio] if paper_ratio is not None else []))
     lines = ["## The paper's route: its granular disc and its time stepping", ""]
     if not route:
         why = ("Not run in quick mode (about 3 hours of solver time, measured at load 2-5: the granular chains 40-50 min each, its creep family 20 min, the time-stepped drag 53 min): `ngf reproduce --full` runs it"
                if mode == "quick" else "Not part of this run (it predates the study, ngf.studies.paper_route)")
         return lines + [f"{why}; the committed study is {COMMITTED_STUDY}, its verdict in docs/intruder.md; "
-                        f"the paper's element (Q1/P0): {COMMITTED_Q1_STUDY}.", ""] + verdict_lines()
+                        f"the paper's element (Q1/P0): {COMMITTED_Q1_STUDY}.", ""] + verdict
     rigid_fc = rigid["critical_force_over_PaD"] if rigid else None
     lines += ["Paper geometry (`L/d = 24`), steady drag chains, wall at rest; the disc meshed as granular material",
               "behind the ring that carries the normal constraint (`intruder_fluidity = material`), coarse mesh",
@@ -186,18 +189,18 @@ def route_report(route: dict | None, rigid: dict | None, steady_force: float | N
               "|---|---|---|---|---|---|---|---|"]
     if rigid:
         lines.append(f"| rigid (ngf's default) | {size_label('coarse')} | {rigid['elements']} | {rigid_fc:.4f} | - | "
-                     f"{rigid_fc / PAPER_CRITICAL_FORCE - 1:+.1%} | {_yes(rigid_fc, PAPER_CRITICAL_FORCE, PAPER_FORCE_TOLERANCE)} | "
+                     f"{rigid_fc / paper_force - 1:+.1%} | {_yes(rigid_fc, paper_force, PAPER_FORCE_TOLERANCE)} | "
                      f"{rigid['seconds']:.0f} s |")
     for size, c in route["granular"].items():
         fc = c["critical_force_over_PaD"]
         lines.append(f"| granular | {size_label(size)} | {c['elements']} | {fc:.4f} | "
-                     f"{'-' if rigid_fc is None else format(fc / rigid_fc - 1, '+.1%')} | {fc / PAPER_CRITICAL_FORCE - 1:+.1%} | "
-                     f"{_yes(fc, PAPER_CRITICAL_FORCE, PAPER_FORCE_TOLERANCE)} | {c['seconds']:.0f} s |")
+                     f"{'-' if rigid_fc is None else format(fc / rigid_fc - 1, '+.1%')} | {fc / paper_force - 1:+.1%} | "
+                     f"{_yes(fc, paper_force, PAPER_FORCE_TOLERANCE)} | {c['seconds']:.0f} s |")
     lines += [""] + _route_creep(route.get("creep"), paper_slope, rigid_slope) + _route_transient(route["transient"], steady_force)
     return lines + ["The study behind this section and what was tried beyond it: "
                     f"{COMMITTED_STUDY}, docs/intruder.md.",
                     f"The paper's element (Q1/P0, `--element q1`) is not part of this run: {COMMITTED_Q1_STUDY}.",
-                    ""] + verdict_lines()
+                    ""] + verdict
 
 
 def size_label(size: str) -> str:

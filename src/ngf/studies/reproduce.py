@@ -259,7 +259,8 @@ def _report(summary: dict) -> str:
         "",
         *_creep_report(summary),
         *route_report(summary.get("paper_route"), _rigid_coarse(summary), _steady_route_force(summary),
-                      PAPER_CREEP_SLOPE, summary.get("creep_slope"), summary.get("mode", "quick")),
+                      PAPER_CREEP_SLOPE, summary.get("creep_slope"), summary.get("mode", "quick"),
+                      PAPER_CRITICAL_FORCE, PAPER_FLUIDITY_RATIO),
         *([f"**The paper's route failed:** {summary['paper_route_error']}", ""] if summary.get("paper_route_error") else []),
         *split_bottom_report(summary.get("split_bottom")),
     ]

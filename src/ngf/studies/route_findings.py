@@ -13,6 +13,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from .creep import PAPER_CREEP_SLOPE
+from .creep_figures import PAPER_FLUIDITY_RATIO
 from .drag import PAPER_CRITICAL_FORCE
 
 PAPER_FORCE_TOLERANCE, PAPER_SLOPE_TOLERANCE = 0.03, 0.15  # the issue's "reproduces the paper"
@@ -81,15 +82,18 @@ CREEP_FINDINGS = (  # V/(Omega R_i); F = 0.75 F_c unless stated, wall speed 1e-5
 )
 
 
-def verdict_lines() -> list[str]:
-    """The report's account of the committed study: two tables and the verdict."""
+def verdict_lines(paper_force: float = PAPER_CRITICAL_FORCE, paper_slope: float = PAPER_CREEP_SLOPE,
+                  paper_ratio: float = PAPER_FLUIDITY_RATIO) -> list[str]:
+    """The report's account of the committed study: two tables and the verdict, every
+    comparison against the paper's values given here (one source: the studies' constants)."""
     lines = ["### What the committed study found (runs under docs/results/, not repeated by this run)", "",
-             "| factor (the paper's choice) | case | F or F_c /(P_a D) | vs 2.91 | within 3 % | raw output |",
-             "|---|---|---|---|---|---|"]
-    lines += [_row(f, PAPER_CRITICAL_FORCE, PAPER_FORCE_TOLERANCE, "{:.4f}") for f in FORCE_FINDINGS]
-    lines += ["", "| factor | case | V/(Omega R_i) | vs 1.3e-3 | within 15 % | raw output |", "|---|---|---|---|---|---|"]
-    lines += [_row(f, PAPER_CREEP_SLOPE, PAPER_SLOPE_TOLERANCE, "{:.4e}") for f in CREEP_FINDINGS]
-    return lines + ["", VERDICT, ""]
+             f"| factor (the paper's choice) | case | F or F_c /(P_a D) | vs {paper_force:g} | within "
+             f"{PAPER_FORCE_TOLERANCE:.0%} | raw output |", "|---|---|---|---|---|---|"]
+    lines += [_row(f, paper_force, PAPER_FORCE_TOLERANCE, "{:.4f}") for f in FORCE_FINDINGS]
+    lines += ["", f"| factor | case | V/(Omega R_i) | vs {_short(paper_slope)} | within {PAPER_SLOPE_TOLERANCE:.0%} | "
+              "raw output |", "|---|---|---|---|---|---|"]
+    lines += [_row(f, paper_slope, PAPER_SLOPE_TOLERANCE, "{:.4e}") for f in CREEP_FINDINGS]
+    return lines + ["", verdict(paper_force, paper_slope, paper_ratio), ""]
 
 
 def _row(f: Finding, paper: float, tolerance: float, fmt: str) -> str:
@@ -102,20 +106,49 @@ def within(value: float, paper: float, tolerance: float) -> str:
     return "yes" if abs(value / paper - 1) <= tolerance else "**no**"
 
 
-VERDICT = (
-    "**Verdict.** One factor moves ngf's `F_c` to the paper's: the disc meshed as granular material "
-    "behind a ring that carries only the normal constraint (the paper's supplement). With it the steady "
-    "force is +3.5 % from 2.91 at the paper's coarse mesh size and +2.6 % at its fine one, and it "
-    "converges under refinement towards about 2.924 (+0.6 % at 0.05 d; the limit extrapolated from three "
-    "meshes). Elasticity and the time stepping leave the steady force as it is (they approach it from "
-    "below); the compress step lowers the force read at a finite travel by 3-5 %; the paper's element "
-    "(Q1/P0) raises the granular disc's force by 5-6 % above P2's at the paper's sizes. **The creep slope "
-    "is not reproduced by any factor**: at 0.75 of its own `F_c` the granular disc creeps at +33 % from "
-    "1.3e-3, the same at 0.17 d and at 0.05 d; at the paper's absolute force it is +14 % at 0.17 d but "
-    "+28 % at 0.05 d, where `F_c` has converged (the creep speed rises about 10 % per 1 % of force). The "
-    "time-stepped protocol from the uniform start reaches the steady creep (+0.5 %); after the compress "
-    "step it is 21 % below the steady creep after a wall travel of 0.8 d and still rising, so its -10 % "
-    "from the paper is a transient. The fluidity ratio (0.95 over 0.75 `F_c`) is 8.96 at 0.05 d against "
-    "the paper's about 6. ngf's default stays the rigid disc, the intruder the paper's text describes; "
-    "`--intruder-fluidity material` is the paper's disc. The reasoning and every run: docs/intruder.md "
-    "(\"Verdict\"), docs/results/transient/route.md, docs/results/route/.")
+def _short(x: float) -> str:
+    """``1.3e-3``: a paper value as the paper writes it."""
+    return f"{x:.1e}".replace("e-0", "e-")
+
+
+def _find(findings, source_part: str) -> Finding:
+    """The one finding whose raw output's path contains ``source_part``."""
+    (hit,) = (x for x in findings if source_part in x.source)
+    return hit
+
+
+GRANULAR_LIMIT = 2.924  # F_c/(P_a D) of the granular disc extrapolated from 0.1, 0.07, 0.05 d (docs/intruder.md)
+FLUIDITY_RATIO_005 = (_R + "route/default-material-intruder005/creep/forces/summary.json", 8.96)  # g(0.95 F_c)/g(0.75 F_c)
+
+
+def verdict(paper_force: float, paper_slope: float, paper_ratio: float) -> str:
+    """The verdict's prose, its numbers from the findings (relative to the paper's values)."""
+    f = {x.detail.split(" ")[0]: x.value for x in FORCE_FINDINGS if x.factor.startswith("the disc granular")}
+    q1 = [x.value for x in FORCE_FINDINGS if "Q1/P0), granular" in x.factor]
+    rigid = _find(CREEP_FINDINGS, "full/summary.json").value
+    own017, at_paper017 = _find(CREEP_FINDINGS, "route/route.json").value, _find(CREEP_FINDINGS, "paper-force/").value
+    own005, at_paper005 = _find(CREEP_FINDINGS, "creep/walls/").value, _find(CREEP_FINDINGS, "creep/paperforce/").value
+
+    def rel(value, paper):
+        return f"{value / paper - 1:+.1%}"
+
+    return (
+        "**Verdict.** One factor moves ngf's `F_c` to the paper's: the disc meshed as granular material behind a "
+        "ring that carries only the normal constraint (the paper's supplement). With it the steady force is "
+        f"{rel(f['0.23'], paper_force)} from the paper's {paper_force:g} at the paper's coarse mesh size and "
+        f"{rel(f['0.17'], paper_force)} at its fine one, and it converges under refinement "
+        f"({rel(f['0.05'], paper_force)} at 0.05 d; a limit near {GRANULAR_LIMIT:g}, {rel(GRANULAR_LIMIT, paper_force)}, "
+        "extrapolated from three meshes). Elasticity and the time stepping leave the steady force as it is (they "
+        "approach it from below); the compress step lowers the force read at a finite travel by 3-5 %; the paper's "
+        f"element (Q1/P0) gives the granular disc {rel(q1[0], paper_force)} at 0.17 d and {rel(q1[1], paper_force)} "
+        "at 0.1 d, its gap to P2 growing towards the plateau speeds. **The creep slope is not reproduced by any "
+        f"factor**: at 0.75 of its own `F_c` the granular disc creeps at {rel(own017, paper_slope)} from the "
+        f"paper's {_short(paper_slope)} at 0.17 d and {rel(own005, paper_slope)} at 0.05 d (the rigid disc "
+        f"{rel(rigid, paper_slope)}); at the paper's absolute force it is {rel(at_paper017, paper_slope)} at 0.17 d "
+        f"but {rel(at_paper005, paper_slope)} at 0.05 d, where `F_c` has converged (the creep speed rises "
+        "about 10 % per 1 % of force). The time-stepped protocol from the uniform start reaches the steady creep "
+        "(+0.5 %); after the compress step it is 21 % below the steady creep after a wall travel of 0.8 d and still "
+        f"rising, a transient. The fluidity ratio (0.95 over 0.75 `F_c`) is {FLUIDITY_RATIO_005[1]:g} at 0.05 d "
+        f"against the paper's about {paper_ratio:g}. ngf's default stays the rigid disc, the intruder the paper's "
+        "text describes; `--intruder-fluidity material` is the paper's disc. The reasoning and every run: "
+        "docs/intruder.md (\"Verdict\"), docs/results/transient/route.md, docs/results/route/.")
