@@ -238,9 +238,8 @@ def _solve_and_write(args, solve, run, out: Path, headline) -> int:
 
 
 def _cmd_drag_curve(args) -> int:
-    from .studies.drag import drag_study
-
     from .limits import check_resolvable
+    from .studies.drag import drag_study
 
     run = api.intruder_run(args.L, 1e-2, None, 0.0, args.mesh, **_intruder_sections(args))
     for point in config.sweep_runs(run, "speed", args.speeds) if args.speeds else [run]:

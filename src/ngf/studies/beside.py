@@ -22,7 +22,8 @@ def start_beside(target, args: tuple, log_path: Path, log=print):
     """Start ``target(*args, log)`` in a spawned process with one solver thread, its output
     in ``log_path``, and leave this process the other cores' threads; the process, or None
     where there is no second core."""
-    if (os.cpu_count() or 1) < 2:
+    cores = os.cpu_count() or 1
+    if cores < 2:
         return None
     process = multiprocessing.get_context("spawn").Process(target=_child, args=(target, args, str(log_path)),
                                                            daemon=True)
@@ -31,9 +32,9 @@ def start_beside(target, args: tuple, log_path: Path, log=print):
 
     # the cores are shared now: BLAS threads that spin on a busy core made a factorization
     # 10x slower (docs/benchmarks.md, "Threads")
-    pin_threads(max(1, (os.cpu_count() or 1) - 1))
-    log(f"reproduce: {getattr(target, '__doc__', '') and target.__doc__.splitlines()[0]} "
-        f"in a second process (pid {process.pid}, log {log_path})")
+    pin_threads(cores - 1)
+    what = (target.__doc__ or target.__name__).splitlines()[0]
+    log(f"reproduce: {what} in a second process (pid {process.pid}, log {log_path})")
     return process
 
 

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .creep_figures import PAPER_FLUIDITY_RATIO
 from .drag import PAPER_CRITICAL_FORCE
 from .route_findings import PAPER_FORCE_TOLERANCE, PAPER_SLOPE_TOLERANCE, verdict_lines
 from .route_findings import within as _yes
@@ -167,13 +168,13 @@ def route_figure(out: Path, route: dict, rigid: dict | None, mu_s: float) -> Non
 
 def route_report(route: dict | None, rigid: dict | None, steady_force: float | None, paper_slope: float,
                  rigid_slope: float | None, mode: str = "quick", paper_force: float = PAPER_CRITICAL_FORCE,
-                 paper_ratio: float | None = None) -> list[str]:
+                 paper_ratio: float = PAPER_FLUIDITY_RATIO) -> list[str]:
     """The report's section "The paper's route" (``route`` None: not part of this run).
 
     ``rigid``: ngf's rigid-disc Fig. 2 chain on the coarse mesh; ``steady_force`` its force
     at :data:`ROUTE_SPEED`; ``rigid_slope`` the rigid disc's creep slope of this run; the
     paper's values (``paper_*``) as the report has them."""
-    verdict = verdict_lines(paper_force, paper_slope, *([paper_ratio] if paper_ratio is not None else []))
+    verdict = verdict_lines(paper_force, paper_slope, paper_ratio)
     lines = ["## The paper's route: its granular disc and its time stepping", ""]
     if not route:
         why = ("Not run in quick mode (about 3 hours of solver time, measured at load 2-5: the granular chains 40-50 min each, its creep family 20 min, the time-stepped drag 53 min): `ngf reproduce --full` runs it"

@@ -27,6 +27,7 @@ from .creep_figures import PAPER_FLUIDITY_RATIO
 from .drag import PAPER_CRITICAL_FORCE
 from .beside import start_beside, wait_beside
 from .paper_route import ROUTE_SPEED, paper_route, route_figure, route_report
+from .route_findings import paper_number as _short
 from .split_bottom import split_bottom_section, split_bottom_report
 
 
@@ -105,12 +106,6 @@ def figure_2(out: Path, full: bool, log, engine: dict | None = None) -> dict:
                          title="Fig. S2a: mesh study")
         write_curves_csv(out / "fig_s2a.csv", meshes, "speed", "force_over_PaD")
     return {"cases": results, "acceptance": acceptance(results, reference), "reference": reference}
-
-
-def _short(x: float) -> str:
-    """``1.3e-3``, ``1e-3``: a paper value as the paper writes it (no padded exponent)."""
-    mantissa, exponent = f"{x:.3e}".split("e")
-    return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
 
 
 def _fmt(x) -> str:

@@ -90,7 +90,7 @@ def verdict_lines(paper_force: float = PAPER_CRITICAL_FORCE, paper_slope: float 
              f"| factor (the paper's choice) | case | F or F_c /(P_a D) | vs {paper_force:g} | within "
              f"{PAPER_FORCE_TOLERANCE:.0%} | raw output |", "|---|---|---|---|---|---|"]
     lines += [_row(f, paper_force, PAPER_FORCE_TOLERANCE, "{:.4f}") for f in FORCE_FINDINGS]
-    lines += ["", f"| factor | case | V/(Omega R_i) | vs {_short(paper_slope)} | within {PAPER_SLOPE_TOLERANCE:.0%} | "
+    lines += ["", f"| factor | case | V/(Omega R_i) | vs {paper_number(paper_slope)} | within {PAPER_SLOPE_TOLERANCE:.0%} | "
               "raw output |", "|---|---|---|---|---|---|"]
     lines += [_row(f, paper_slope, PAPER_SLOPE_TOLERANCE, "{:.4e}") for f in CREEP_FINDINGS]
     return lines + ["", verdict(paper_force, paper_slope, paper_ratio), ""]
@@ -106,9 +106,10 @@ def within(value: float, paper: float, tolerance: float) -> str:
     return "yes" if abs(value / paper - 1) <= tolerance else "**no**"
 
 
-def _short(x: float) -> str:
-    """``1.3e-3``: a paper value as the paper writes it."""
-    return f"{x:.1e}".replace("e-0", "e-")
+def paper_number(x: float) -> str:
+    """``1.3e-3``, ``1e-3``: a paper value as the paper writes it (no padded exponent)."""
+    mantissa, exponent = f"{x:.3e}".split("e")
+    return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
 
 
 def _find(findings, source_part: str) -> Finding:
@@ -123,8 +124,9 @@ FLUIDITY_RATIO_005 = (_R + "route/default-material-intruder005/creep/forces/summ
 
 def verdict(paper_force: float, paper_slope: float, paper_ratio: float) -> str:
     """The verdict's prose, its numbers from the findings (relative to the paper's values)."""
-    f = {x.detail.split(" ")[0]: x.value for x in FORCE_FINDINGS if x.factor.startswith("the disc granular")}
-    q1 = [x.value for x in FORCE_FINDINGS if "Q1/P0), granular" in x.factor]
+    g023, g017 = _find(FORCE_FINDINGS, "paper-coarse-steady-material"), _find(FORCE_FINDINGS, "route/route.json")
+    g005 = _find(FORCE_FINDINGS, "intruder005/summary")
+    q1_017, q1_01 = _find(FORCE_FINDINGS, "fine017-material"), _find(FORCE_FINDINGS, "q1_chain_from_1e-3")
     rigid = _find(CREEP_FINDINGS, "full/summary.json").value
     own017, at_paper017 = _find(CREEP_FINDINGS, "route/route.json").value, _find(CREEP_FINDINGS, "paper-force/").value
     own005, at_paper005 = _find(CREEP_FINDINGS, "creep/walls/").value, _find(CREEP_FINDINGS, "creep/paperforce/").value
@@ -135,15 +137,15 @@ def verdict(paper_force: float, paper_slope: float, paper_ratio: float) -> str:
     return (
         "**Verdict.** One factor moves ngf's `F_c` to the paper's: the disc meshed as granular material behind a "
         "ring that carries only the normal constraint (the paper's supplement). With it the steady force is "
-        f"{rel(f['0.23'], paper_force)} from the paper's {paper_force:g} at the paper's coarse mesh size and "
-        f"{rel(f['0.17'], paper_force)} at its fine one, and it converges under refinement "
-        f"({rel(f['0.05'], paper_force)} at 0.05 d; a limit near {GRANULAR_LIMIT:g}, {rel(GRANULAR_LIMIT, paper_force)}, "
+        f"{rel(g023.value, paper_force)} from the paper's {paper_force:g} at the paper's coarse mesh size and "
+        f"{rel(g017.value, paper_force)} at its fine one, and it converges under refinement "
+        f"({rel(g005.value, paper_force)} at 0.05 d; a limit near {GRANULAR_LIMIT:g}, {rel(GRANULAR_LIMIT, paper_force)}, "
         "extrapolated from three meshes). Elasticity and the time stepping leave the steady force as it is (they "
         "approach it from below); the compress step lowers the force read at a finite travel by 3-5 %; the paper's "
-        f"element (Q1/P0) gives the granular disc {rel(q1[0], paper_force)} at 0.17 d and {rel(q1[1], paper_force)} "
+        f"element (Q1/P0) gives the granular disc {rel(q1_017.value, paper_force)} at 0.17 d and {rel(q1_01.value, paper_force)} "
         "at 0.1 d, its gap to P2 growing towards the plateau speeds. **The creep slope is not reproduced by any "
         f"factor**: at 0.75 of its own `F_c` the granular disc creeps at {rel(own017, paper_slope)} from the "
-        f"paper's {_short(paper_slope)} at 0.17 d and {rel(own005, paper_slope)} at 0.05 d (the rigid disc "
+        f"paper's {paper_number(paper_slope)} at 0.17 d and {rel(own005, paper_slope)} at 0.05 d (the rigid disc "
         f"{rel(rigid, paper_slope)}); at the paper's absolute force it is {rel(at_paper017, paper_slope)} at 0.17 d "
         f"but {rel(at_paper005, paper_slope)} at 0.05 d, where `F_c` has converged (the creep speed rises "
         "about 10 % per 1 % of force). The time-stepped protocol from the uniform start reaches the steady creep "
